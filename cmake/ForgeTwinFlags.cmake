@@ -1,0 +1,17 @@
+# Compiler flags for reproducible numbers (see ../shared/BUILD-NOTES.md, "Determinism"):
+# a pinned baseline target, no contraction into FMA, never fast-math.
+add_library(forgetwin_flags INTERFACE)
+target_compile_options(forgetwin_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Werror
+  -march=x86-64-v2 -mtune=generic
+  -ffp-contract=off -fno-fast-math)
+if(FORGETWIN_SANITIZE)
+  target_compile_options(forgetwin_flags INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(forgetwin_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Stricter conversion warnings for our own sources (not the dependencies' headers).
+add_library(forgetwin_strict INTERFACE)
+target_compile_options(forgetwin_strict INTERFACE -Wconversion -Wshadow)
+target_link_libraries(forgetwin_strict INTERFACE forgetwin_flags)

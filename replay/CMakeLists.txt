@@ -1,0 +1,1 @@
+# replay/: replaying logged press data, accuracy checks, calibration.

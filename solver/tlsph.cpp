@@ -1,0 +1,253 @@
+#include "solver/tlsph.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace forgetwin::solver {
+
+const char* ToString(StepStatus status) {
+  switch (status) {
+    case StepStatus::kOk: return "ok";
+    case StepStatus::kNonFinite: return "non-finite value";
+    case StepStatus::kJacobianOutOfRange: return "det F out of range";
+    case StepStatus::kConstitutiveFailure: return "constitutive update did not converge";
+  }
+  return "unknown";
+}
+
+template <typename S, int Dim>
+TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
+                                 const Material<S>& material, const SolverConfig<S>& config)
+    : model_(BuildReferenceModel(particles, config.kernel)),
+      material_(material),
+      config_(config),
+      lame_(LameFromYoung(material.youngs_modulus, material.poisson_ratio)) {
+  if (!(material.density > S(0))) {
+    throw std::invalid_argument("material: density must be > 0 kg/m^3, got " +
+                                std::to_string(double(material.density)));
+  }
+  if (!(config.mass_scaling >= S(1))) {
+    throw std::invalid_argument("solver: mass_scaling must be >= 1, got " +
+                                std::to_string(double(config.mass_scaling)));
+  }
+  if (!(config.cfl > S(0) && config.cfl <= S(1))) {
+    throw std::invalid_argument("solver: cfl must be in (0, 1], got " +
+                                std::to_string(double(config.cfl)));
+  }
+  density_scaled_ = material.density * config.mass_scaling;
+  wave_speed_ = std::sqrt(lame_.p_wave() / density_scaled_);
+  const std::size_t n = model_.size();
+  mass_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) mass_[i] = density_scaled_ * model_.volume[i];
+  state_.x = model_.position;
+  state_.v.assign(n, Vec<S, Dim>::Zero());
+  state_.f.assign(n, Vec<S, Dim>::Zero());
+  state_.F.assign(n, Mat3<S>::Identity());
+  state_.P.assign(n, Mat3<S>::Zero());
+  state_.work_density.assign(n, S(0));
+  q_.assign(n, Mat<S, Dim>::Zero());
+  hoop_.assign(n, S(0));
+  F_old_.assign(n, Mat3<S>::Identity());
+  P_old_.assign(n, Mat3<S>::Zero());
+  SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
+                  [](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); });
+}
+
+template <typename S, int Dim>
+int TlsphSolver<S, Dim>::AddVelocityConstraint(VelocityConstraint<S, Dim> constraint) {
+  for (auto i : constraint.particles) {
+    if (i >= size()) {
+      throw std::invalid_argument("velocity constraint: particle index " + std::to_string(i) +
+                                  " >= particle count " + std::to_string(size()));
+    }
+  }
+  constraints_.push_back(std::move(constraint));
+  return static_cast<int>(constraints_.size()) - 1;
+}
+
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::SetConstraintVelocity(int index, const Vec<S, Dim>& velocity) {
+  constraints_[static_cast<std::size_t>(index)].velocity = velocity;
+}
+
+// Eq. (12): F_i = I + sum_p (u_j - u_i) (x) g_p = sum_p x_ij (x) g_p, because the corrected
+// gradients satisfy sum_p X_ij (x) g_p = I (Eq. 13).
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ComputeDeformationGradient() {
+  const auto& m = model_;
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Vec<S, Dim> xi = state_.x[i];
+    Mat<S, Dim> f = Mat<S, Dim>::Zero();
+    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
+      const auto j = static_cast<std::size_t>(m.pair_j[p]);
+      const Vec<S, Dim> xij = m.pair_sign[p].cwiseProduct(state_.x[j]) - xi;
+      f.noalias() += xij * m.pair_g[p].transpose();
+    }
+    F_old_[i] = state_.F[i];
+    Mat3<S>& F = state_.F[i];
+    F.setIdentity();
+    F.template topLeftCorner<Dim, Dim>() = f;
+    if (m.geometry == Geometry::kAxisymmetric) F(2, 2) = xi[0] / m.position[i][0];  // F_tt = r/R
+  }
+}
+
+// Constitutive update and the per-particle force factors Q_i = V0_i P_i. The seam where the
+// thermo-viscoplastic update plugs in (issue 4).
+template <typename S, int Dim>
+StepReport TlsphSolver<S, Dim>::UpdateStress() {
+  StepReport report;
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Mat3<S>& F = state_.F[i];
+    const S J = F.determinant();
+    if (!(J > config_.min_jacobian && J < config_.max_jacobian)) {
+      if (report.status == StepStatus::kOk) {
+        report = {std::isfinite(J) ? StepStatus::kJacobianOutOfRange : StepStatus::kNonFinite,
+                  static_cast<std::int32_t>(i)};
+      }
+      continue;  // keep the last good stress; the caller stops on the status
+    }
+    P_old_[i] = state_.P[i];
+    state_.P[i] = ElasticFirstPiola(material_.elastic_law, lame_, F);
+    // Stress work, trapezoidal in F: int P : dF.
+    state_.work_density[i] += S(0.5) * (P_old_[i] + state_.P[i]).cwiseProduct(F - F_old_[i]).sum();
+    q_[i] = model_.volume[i] * state_.P[i].template topLeftCorner<Dim, Dim>();
+    if (model_.geometry == Geometry::kAxisymmetric) {
+      hoop_[i] = model_.volume[i] * state_.P[i](2, 2) / model_.position[i][0];
+    }
+  }
+  return report;
+}
+
+// Eqs. (20)-(21) in gather form, plus the pair forces of hourglass control (Ganzenmueller 2015)
+// and Monaghan artificial viscosity, each antisymmetric and central so momentum is conserved.
+template <typename S, int Dim>
+template <bool kHourglass, bool kViscosity>
+void TlsphSolver<S, Dim>::ComputeInternalForces() {
+  const auto& m = model_;
+  const S hourglass_stiffness = config_.hourglass_coefficient * material_.youngs_modulus;  // [Pa]
+  const S h = m.smoothing_length;
+  const S rho_c = density_scaled_ * wave_speed_;
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Vec<S, Dim> xi = state_.x[i];
+    const Vec<S, Dim> vi = state_.v[i];
+    const Mat<S, Dim> Fi = state_.F[i].template topLeftCorner<Dim, Dim>();
+    Vec<S, Dim> f = q_[i] * m.gradient_sum[i];
+    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
+      const auto j = static_cast<std::size_t>(m.pair_j[p]);
+      const Vec<S, Dim>& sign = m.pair_sign[p];
+      f -= sign.cwiseProduct(q_[j] * m.pair_g_rev[p]);
+      if constexpr (kHourglass || kViscosity) {
+        const Vec<S, Dim> xij = sign.cwiseProduct(state_.x[j]) - xi;
+        const S r = xij.norm();
+        if constexpr (kHourglass) {
+          // Pair error of the smooth field, eps = (F_i + F_j') X_ij / 2 - x_ij, projected on
+          // the current pair direction; F_j' = sign sign^T .* F_j is the image's gradient.
+          const Mat<S, Dim> Fj = (sign * sign.transpose())
+                                     .cwiseProduct(state_.F[j].template topLeftCorner<Dim, Dim>());
+          const Vec<S, Dim> eps = S(0.5) * ((Fi + Fj) * m.pair_dX[p]) - xij;
+          const S delta = eps.dot(xij) / r;  // [m]
+          f -= (hourglass_stiffness * m.pair_hourglass_weight[p] * delta / r) * xij;
+        }
+        if constexpr (kViscosity) {
+          const S vdotx = (sign.cwiseProduct(state_.v[j]) - vi).dot(xij);
+          if (vdotx < S(0)) {
+            const S mu = h * vdotx / (r * r + S(0.01) * h * h);  // [m/s]
+            const S pi = rho_c * (-config_.viscosity_linear * mu) +
+                         density_scaled_ * config_.viscosity_quadratic * mu * mu;  // [Pa]
+            f -= (pi * m.pair_viscosity_weight[p] / r) * xij;
+          }
+        }
+      }
+    }
+    if (m.geometry == Geometry::kAxisymmetric) f[0] -= hoop_[i];
+    state_.f[i] = f + mass_[i] * body_acceleration_;
+  }
+}
+
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ComputeForces() {
+  const bool hourglass = config_.hourglass_coefficient != S(0);
+  const bool viscosity = config_.viscosity_linear != S(0) || config_.viscosity_quadratic != S(0);
+  if (hourglass && viscosity) {
+    ComputeInternalForces<true, true>();
+  } else if (hourglass) {
+    ComputeInternalForces<true, false>();
+  } else if (viscosity) {
+    ComputeInternalForces<false, true>();
+  } else {
+    ComputeInternalForces<false, false>();
+  }
+}
+
+// Eq. (28), split in two half kicks (velocity Verlet, equivalent to the leapfrog).
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::Kick(S half_dt) {
+  for (std::size_t i = 0; i < size(); ++i) state_.v[i] += (half_dt / mass_[i]) * state_.f[i];
+}
+
+// Eq. (29).
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::Drift(S dt) {
+  for (std::size_t i = 0; i < size(); ++i) state_.x[i] += dt * state_.v[i];
+}
+
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ApplyConstraints() {
+  for (const auto& c : constraints_) {
+    for (auto i : c.particles) {
+      for (int a = 0; a < Dim; ++a) {
+        if (c.constrained[static_cast<std::size_t>(a)]) state_.v[i][a] = c.velocity[a];
+      }
+    }
+  }
+}
+
+template <typename S, int Dim>
+S TlsphSolver<S, Dim>::KineticEnergy() const {
+  S e = S(0);
+  for (std::size_t i = 0; i < size(); ++i) e += S(0.5) * mass_[i] * state_.v[i].squaredNorm();
+  return e;
+}
+
+template <typename S, int Dim>
+S TlsphSolver<S, Dim>::StrainEnergy() const {
+  S e = S(0);
+  for (std::size_t i = 0; i < size(); ++i) {
+    e += model_.volume[i] * ElasticEnergyDensity(material_.elastic_law, lame_, state_.F[i]);
+  }
+  return e;
+}
+
+template <typename S, int Dim>
+S TlsphSolver<S, Dim>::WorkEnergy() const {
+  S e = S(0);
+  for (std::size_t i = 0; i < size(); ++i) e += model_.volume[i] * state_.work_density[i];
+  return e;
+}
+
+template <typename S, int Dim>
+Vec<S, Dim> TlsphSolver<S, Dim>::LinearMomentum() const {
+  Vec<S, Dim> p = Vec<S, Dim>::Zero();
+  for (std::size_t i = 0; i < size(); ++i) p += mass_[i] * state_.v[i];
+  return p;
+}
+
+template <typename S, int Dim>
+Vec<S, 3> TlsphSolver<S, Dim>::AngularMomentum() const {
+  Vec<S, 3> l = Vec<S, 3>::Zero();
+  for (std::size_t i = 0; i < size(); ++i) {
+    Vec<S, 3> x = Vec<S, 3>::Zero(), v = Vec<S, 3>::Zero();
+    x.template head<Dim>() = state_.x[i];
+    v.template head<Dim>() = state_.v[i];
+    l += mass_[i] * x.cross(v);
+  }
+  return l;
+}
+
+template class TlsphSolver<float, 2>;
+template class TlsphSolver<float, 3>;
+template class TlsphSolver<double, 2>;
+template class TlsphSolver<double, 3>;
+
+}  // namespace forgetwin::solver

@@ -1,0 +1,1 @@
+# twin/: adapts LCM messages to the press model.
