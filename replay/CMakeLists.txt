@@ -1,1 +1,3 @@
 # replay/: replaying logged press data, accuracy checks, calibration.
+add_subdirectory(presslog)
+add_subdirectory(calibrate)

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
+#include <Eigen/LU>        // determinant(), inverse() of the small fixed-size matrices
 #include <cstdint>
 
 namespace forgetwin::solver {

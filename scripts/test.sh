@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# The one test command: installs what is missing, then builds and tests ForgeTwin twice,
+#   1. the `release` preset (build/): every test except the label `long`;
+#   2. the `asan` preset (build-asan/, AddressSanitizer + UBSan): every test except `long` and
+#      `bench-smoke` (benchmarks under a sanitizer measure the sanitizer).
+# A configure or build failure stops at once; a test failure lets the other build's tests run, and
+# the script then exits non-zero. Each phase prints how long it took.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+failed_phases=()
+summaries=()
+
+# run_phase NAME COMMAND...: runs COMMAND, prints "phase NAME took N s"; returns COMMAND's status.
+run_phase() {
+  local name=$1
+  shift
+  echo "=== phase ${name}: $*"
+  local start=$SECONDS status=0
+  "$@" || status=$?
+  echo "phase ${name} took $((SECONDS - start)) s"
+  return "${status}"
+}
+
+# fail PHASE: stops the script after a phase that later phases depend on.
+fail() {
+  echo "FAILED: $1 (later phases not run)"
+  exit 1
+}
+
+# configure_and_build PRESET
+configure_and_build() {
+  cmake --preset "$1" && cmake --build --preset "$1" -j2
+}
+
+# ctest_to_log PRESET LABEL_REGEX LOG: CTest's output to the terminal and to LOG.
+ctest_to_log() {
+  ctest --preset "$1" -LE "$2" -j2 | tee "$3"
+}
+
+# run_tests PRESET LABEL_REGEX: ctest of PRESET without the labels matching LABEL_REGEX; keeps
+# CTest's summary line for the end.
+run_tests() {
+  local preset=$1 exclude=$2 log
+  log=$(mktemp)
+  local status=0
+  run_phase "${preset}-test" ctest_to_log "${preset}" "${exclude}" "${log}" || status=$?
+  summaries+=("${preset}: $(grep -E 'tests passed' "${log}" || echo 'no CTest summary (ctest failed to run)')")
+  rm -f "${log}"
+  if [ "${status}" -ne 0 ]; then failed_phases+=("${preset}-test"); fi
+}
+
+run_phase setup bash scripts/setup.sh || fail setup
+
+run_phase release-build configure_and_build release || fail release-build
+run_tests release '^long$'
+
+run_phase asan-build configure_and_build asan || fail asan-build
+run_tests asan '^(long|bench-smoke)$'
+
+echo "=== summary"
+printf '%s\n' "${summaries[@]}"
+if [ ${#failed_phases[@]} -ne 0 ]; then
+  echo "FAILED: ${failed_phases[*]}"
+  exit 1
+fi
+echo "all tests passed"
