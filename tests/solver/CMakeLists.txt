@@ -1,0 +1,10 @@
+# Solver unit tests. One block per test binary.
+
+# Flow-stress laws (solver/flow_stress.hpp): Johnson-Cook, Hensel-Spittel, Zener-Hollomon.
+forgetwin_add_test(NAME test_flow_stress SOURCES flow_stress_test.cpp LIBS ft_solver LABELS unit)
+
+# Reference model: neighbour pairs, corrected gradients, kernels (issue 3).
+forgetwin_add_test(NAME test_reference_model SOURCES reference_model_test.cpp LIBS ft_solver LABELS unit)
+
+# The total-Lagrangian solver: conservation, energy, oscillating plate, axisymmetry (issue 3).
+forgetwin_add_test(NAME test_tlsph SOURCES tlsph_test.cpp LIBS ft_solver LABELS verification)
