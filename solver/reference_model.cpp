@@ -170,6 +170,7 @@ ReferenceModel<S, Dim> BuildReferenceModel(const ReferenceParticles<S, Dim>& par
   m.pair_dX.resize(np);
   m.pair_g.resize(np);
   m.pair_g_rev.resize(np);
+  m.pair_reverse.resize(np);
   m.pair_hourglass_weight.resize(np);
   m.pair_viscosity_weight.resize(np);
   m.gradient_sum.assign(n, Vec<S, Dim>::Zero());
@@ -180,6 +181,7 @@ ReferenceModel<S, Dim> BuildReferenceModel(const ReferenceParticles<S, Dim>& par
       const auto j = static_cast<std::size_t>(raw[i][q].j);
       m.pair_j[p] = raw[i][q].j;
       m.pair_sign[p] = SignOf<S, Dim>(raw[i][q].image);
+      m.has_images = m.has_images || raw[i][q].image != 0;
       m.pair_dX[p] = m.pair_sign[p].cwiseProduct(particles.position[j]) - particles.position[i];
       const S r = m.pair_dX[p].norm();
       const S dw = -KernelDwDr<S, Dim>(kernel.type, r, h);
@@ -217,6 +219,7 @@ ReferenceModel<S, Dim> BuildReferenceModel(const ReferenceParticles<S, Dim>& par
       }
       const auto q = m.pair_begin[j] + static_cast<std::uint32_t>(it - raw[j].begin());
       m.pair_g_rev[p] = m.pair_g[q];
+      m.pair_reverse[p] = q;
     }
   }
   return m;

@@ -44,8 +44,12 @@ struct ReferenceModel {
   std::vector<Vec<S, Dim>> pair_dX;     // X_ij = sign .* X_j - X_i [m]
   std::vector<Vec<S, Dim>> pair_g;      // corrected gradient g_ij = B_i grad W_ij m_j [1/m]
   std::vector<Vec<S, Dim>> pair_g_rev;  // g of the reverse pair (j, i, sign), for the gather form
+  std::vector<std::uint32_t> pair_reverse;  // index of the reverse pair (j, i, sign)
   std::vector<S> pair_hourglass_weight;  // w_ij W(R_ij) / R_ij^2 [m] (3-D; [m] also in 2-D)
   std::vector<S> pair_viscosity_weight;  // w_ij |W'(R_ij)| [m^2]
+
+  // True when any pair couples a particle with a mirror image (symmetry planes or the axis).
+  bool has_images = false;
 
   std::size_t size() const { return position.size(); }
   std::size_t pair_count() const { return pair_j.size(); }

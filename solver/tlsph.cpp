@@ -48,6 +48,7 @@ TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
   state_.work_density.assign(n, S(0));
   q_.assign(n, Mat<S, Dim>::Zero());
   hoop_.assign(n, S(0));
+  pair_error_.assign(model_.pair_count(), S(0));
   F_old_.assign(n, Mat3<S>::Identity());
   P_old_.assign(n, Mat3<S>::Zero());
   SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
@@ -119,45 +120,69 @@ StepReport TlsphSolver<S, Dim>::UpdateStress() {
   return report;
 }
 
-// Eqs. (20)-(21) in gather form, plus the pair forces of hourglass control (Ganzenmueller 2015)
-// and Monaghan artificial viscosity, each antisymmetric and central so momentum is conserved.
+// Hourglass control (Ganzenmueller, CMAME 286, 2015): the error of the pair vector against the
+// smooth field, F_i X_ij - x_ij, projected on the current pair direction and divided by |x_ij|,
+// d_ij = (F_i X_ij - x_ij) . x_ij / |x_ij|^2 [-]. Computed once per pair here so that the force
+// loop needs only d of the reverse pair, not the neighbour's F.
 template <typename S, int Dim>
-template <bool kHourglass, bool kViscosity>
+void TlsphSolver<S, Dim>::ComputeHourglassErrors() {
+  const auto& m = model_;
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Vec<S, Dim> xi = state_.x[i];
+    const Mat<S, Dim> Fi = state_.F[i].template topLeftCorner<Dim, Dim>();
+    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
+      const auto j = static_cast<std::size_t>(m.pair_j[p]);
+      const Vec<S, Dim> xij = m.pair_sign[p].cwiseProduct(state_.x[j]) - xi;
+      pair_error_[p] = (Fi * m.pair_dX[p] - xij).dot(xij) / xij.squaredNorm();
+    }
+  }
+}
+
+// Eqs. (20)-(21) in gather form, plus the pair forces of hourglass control and Monaghan
+// artificial viscosity, each antisymmetric and central so that momentum is conserved.
+// kImages = false drops the mirror signs for models without symmetry planes.
+template <typename S, int Dim>
+template <bool kHourglass, bool kViscosity, bool kImages>
 void TlsphSolver<S, Dim>::ComputeInternalForces() {
   const auto& m = model_;
-  const S hourglass_stiffness = config_.hourglass_coefficient * material_.youngs_modulus;  // [Pa]
+  // The pair force -alpha E w_hg (d_ij + d_ji) / 2 x_ij: d_ij + d_ji is the error of the
+  // averaged gradient (F_i + F_j) X_ij / 2 - x_ij along the pair.
+  const S hourglass_stiffness = S(0.5) * config_.hourglass_coefficient * material_.youngs_modulus;
   const S h = m.smoothing_length;
   const S rho_c = density_scaled_ * wave_speed_;
   for (std::size_t i = 0; i < size(); ++i) {
     const Vec<S, Dim> xi = state_.x[i];
     const Vec<S, Dim> vi = state_.v[i];
-    const Mat<S, Dim> Fi = state_.F[i].template topLeftCorner<Dim, Dim>();
     Vec<S, Dim> f = q_[i] * m.gradient_sum[i];
     for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
       const auto j = static_cast<std::size_t>(m.pair_j[p]);
-      const Vec<S, Dim>& sign = m.pair_sign[p];
-      f -= sign.cwiseProduct(q_[j] * m.pair_g_rev[p]);
+      if constexpr (kImages) {
+        f -= m.pair_sign[p].cwiseProduct(q_[j] * m.pair_g_rev[p]);
+      } else {
+        f.noalias() -= q_[j] * m.pair_g_rev[p];
+      }
       if constexpr (kHourglass || kViscosity) {
-        const Vec<S, Dim> xij = sign.cwiseProduct(state_.x[j]) - xi;
-        const S r = xij.norm();
+        Vec<S, Dim> xij = state_.x[j];
+        if constexpr (kImages) xij = m.pair_sign[p].cwiseProduct(xij);
+        xij -= xi;
+        S pair_force = S(0);  // along x_ij, divided by |x_ij| [N/m]
         if constexpr (kHourglass) {
-          // Pair error of the smooth field, eps = (F_i + F_j') X_ij / 2 - x_ij, projected on
-          // the current pair direction; F_j' = sign sign^T .* F_j is the image's gradient.
-          const Mat<S, Dim> Fj = (sign * sign.transpose())
-                                     .cwiseProduct(state_.F[j].template topLeftCorner<Dim, Dim>());
-          const Vec<S, Dim> eps = S(0.5) * ((Fi + Fj) * m.pair_dX[p]) - xij;
-          const S delta = eps.dot(xij) / r;  // [m]
-          f -= (hourglass_stiffness * m.pair_hourglass_weight[p] * delta / r) * xij;
+          pair_force += hourglass_stiffness * m.pair_hourglass_weight[p] *
+                        (pair_error_[p] + pair_error_[m.pair_reverse[p]]);
         }
         if constexpr (kViscosity) {
-          const S vdotx = (sign.cwiseProduct(state_.v[j]) - vi).dot(xij);
+          Vec<S, Dim> vij = state_.v[j];
+          if constexpr (kImages) vij = m.pair_sign[p].cwiseProduct(vij);
+          const S vdotx = (vij - vi).dot(xij);
           if (vdotx < S(0)) {
-            const S mu = h * vdotx / (r * r + S(0.01) * h * h);  // [m/s]
+            const S r2 = xij.squaredNorm();
+            const S mu = h * vdotx / (r2 + S(0.01) * h * h);  // [m/s]
             const S pi = rho_c * (-config_.viscosity_linear * mu) +
                          density_scaled_ * config_.viscosity_quadratic * mu * mu;  // [Pa]
-            f -= (pi * m.pair_viscosity_weight[p] / r) * xij;
+            pair_force += pi * m.pair_viscosity_weight[p] / std::sqrt(r2);
           }
         }
+        f -= pair_force * xij;
       }
     }
     if (m.geometry == Geometry::kAxisymmetric) f[0] -= hoop_[i];
@@ -169,14 +194,18 @@ template <typename S, int Dim>
 void TlsphSolver<S, Dim>::ComputeForces() {
   const bool hourglass = config_.hourglass_coefficient != S(0);
   const bool viscosity = config_.viscosity_linear != S(0) || config_.viscosity_quadratic != S(0);
-  if (hourglass && viscosity) {
-    ComputeInternalForces<true, true>();
-  } else if (hourglass) {
-    ComputeInternalForces<true, false>();
-  } else if (viscosity) {
-    ComputeInternalForces<false, true>();
-  } else {
-    ComputeInternalForces<false, false>();
+  if (hourglass) ComputeHourglassErrors();
+  // Dispatch once per step to the loop specialised for this configuration.
+  const int key = (hourglass ? 4 : 0) + (viscosity ? 2 : 0) + (model_.has_images ? 1 : 0);
+  switch (key) {
+    case 0: ComputeInternalForces<false, false, false>(); break;
+    case 1: ComputeInternalForces<false, false, true>(); break;
+    case 2: ComputeInternalForces<false, true, false>(); break;
+    case 3: ComputeInternalForces<false, true, true>(); break;
+    case 4: ComputeInternalForces<true, false, false>(); break;
+    case 5: ComputeInternalForces<true, false, true>(); break;
+    case 6: ComputeInternalForces<true, true, false>(); break;
+    default: ComputeInternalForces<true, true, true>(); break;
   }
 }
 

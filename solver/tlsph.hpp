@@ -126,7 +126,8 @@ class TlsphSolver {
  private:
   void ComputeDeformationGradient();
   StepReport UpdateStress();
-  template <bool kHourglass, bool kViscosity>
+  void ComputeHourglassErrors();
+  template <bool kHourglass, bool kViscosity, bool kImages>
   void ComputeInternalForces();
   void ComputeForces();
   void Kick(S half_dt);
@@ -146,6 +147,7 @@ class TlsphSolver {
   // Scratch, sized once.
   std::vector<Mat<S, Dim>> q_;   // V0_i P_i, in-plane block [N m]
   std::vector<S> hoop_;          // V0_i P_tt,i / R_i [N] (axisymmetry)
+  std::vector<S> pair_error_;    // (F_i X_ij - x_ij) . x_ij / |x_ij|^2 per pair [-]
   std::vector<Mat3<S>> F_old_;  // F and P at the start of the step, for the work integral
   std::vector<Mat3<S>> P_old_;
 };

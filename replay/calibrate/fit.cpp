@@ -1,0 +1,590 @@
+#include "replay/calibrate/fit.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+#include <unsupported/Eigen/NonLinearOptimization>
+
+namespace forgetwin::replay {
+namespace {
+
+constexpr double kPaPerMPa = 1.0e6;
+constexpr double kJPerKJ = 1.0e3;
+constexpr double kKelvinAtZeroCelsius = 273.15;
+
+double Residual(const solver::FlowLaw<double>& law, const FlowPoint& p) {
+  const double r = solver::Evaluate(law, p.strain, p.rate, p.temperature) / p.stress - 1.0;
+  // A trial step into a region where the law is undefined (e.g. a negative Zener-Hollomon n)
+  // gets a large finite residual so that Levenberg-Marquardt rejects the step and shrinks.
+  return std::isfinite(r) ? r : 1.0e3;
+}
+
+// Levenberg-Marquardt functor on scaled parameters z = x / scale. The Jacobian is a central
+// difference with step 6e-6 max(|z_j|, 1) (about the cube root of the double epsilon): Eigen's
+// NumericalDiff steps relative to |z_j| only, which collapses when a parameter passes zero.
+struct RelativeErrorFunctor {
+  using Scalar = double;
+  enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
+  using InputType = Eigen::VectorXd;
+  using ValueType = Eigen::VectorXd;
+  using JacobianType = Eigen::MatrixXd;
+
+  const std::vector<FlowPoint>* points;
+  const LawBuilder* build;
+  Eigen::VectorXd scale;
+  Eigen::VectorXd weights;  // 1, per point (iteratively reweighted least absolute errors)
+
+  int inputs() const { return static_cast<int>(scale.size()); }
+  int values() const { return static_cast<int>(points->size()); }
+
+  int operator()(const Eigen::VectorXd& z, Eigen::VectorXd& f) const {
+    const solver::FlowLaw<double> law = (*build)(z.cwiseProduct(scale));
+    for (Eigen::Index i = 0; i < f.size(); ++i) {
+      f[i] = weights[i] * Residual(law, (*points)[static_cast<std::size_t>(i)]);
+    }
+    return 0;
+  }
+
+  int df(const Eigen::VectorXd& z, Eigen::MatrixXd& jacobian) const {
+    Eigen::VectorXd plus(values()), minus(values());
+    Eigen::VectorXd probe = z;
+    for (Eigen::Index j = 0; j < z.size(); ++j) {
+      const double h = 6.0e-6 * std::max(std::abs(z[j]), 1.0);
+      probe[j] = z[j] + h;
+      (*this)(probe, plus);
+      probe[j] = z[j] - h;
+      (*this)(probe, minus);
+      probe[j] = z[j];
+      jacobian.col(j) = (plus - minus) / (2.0 * h);
+    }
+    return 0;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Small statistics helpers.
+
+// Least-squares slope of y on x.
+double Slope(const std::vector<double>& x, const std::vector<double>& y) {
+  const double n = static_cast<double>(x.size());
+  double mx = 0.0, my = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    mx += x[i] / n;
+    my += y[i] / n;
+  }
+  double sxy = 0.0, sxx = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxy += (x[i] - mx) * (y[i] - my);
+    sxx += (x[i] - mx) * (x[i] - mx);
+  }
+  return sxy / sxx;
+}
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0.0;
+  for (double x : v)
+    sum += x;
+  return sum / static_cast<double>(v.size());
+}
+
+// Stress of a curve at `strain` by linear interpolation (clamped to the curve's ends), Pa.
+double StressAt(const FlowCurve& c, double strain) {
+  const auto& e = c.true_strain;
+  if (strain <= e.front()) return c.true_stress_Pa.front();
+  if (strain >= e.back()) return c.true_stress_Pa.back();
+  const auto hi =
+      static_cast<std::size_t>(std::upper_bound(e.begin(), e.end(), strain) - e.begin());
+  const std::size_t lo = hi - 1;
+  const double w = (strain - e[lo]) / (e[hi] - e[lo]);
+  return (1.0 - w) * c.true_stress_Pa[lo] + w * c.true_stress_Pa[hi];
+}
+
+// Curve indices grouped by temperature (for rate regressions) or by rate (for temperature
+// regressions); only groups with at least two members can give a slope.
+std::vector<std::vector<std::size_t>> GroupBy(const std::vector<FlowCurve>& curves,
+                                              bool by_temperature) {
+  std::map<double, std::vector<std::size_t>> groups;
+  for (std::size_t i = 0; i < curves.size(); ++i) {
+    groups[by_temperature ? curves[i].temperature_K : curves[i].strain_rate_per_s].push_back(i);
+  }
+  std::vector<std::vector<std::size_t>> out;
+  for (auto& [key, members] : groups) {
+    if (members.size() >= 2) out.push_back(members);
+  }
+  return out;
+}
+
+void RequireTwoTemperaturesAndRates(const std::vector<FlowCurve>& curves) {
+  if (GroupBy(curves, true).empty() || GroupBy(curves, false).empty()) {
+    throw std::invalid_argument(
+        "the flow curves cannot determine a rate and a temperature sensitivity; expected at "
+        "least two strain rates at one temperature and two temperatures at one strain rate");
+  }
+}
+
+void RequirePoints(const std::vector<FlowPoint>& points, std::size_t parameters,
+                   double min_strain) {
+  if (points.size() <= parameters) {
+    std::ostringstream out;
+    out << "only " << points.size() << " points have a strain >= " << min_strain
+        << "; expected more than the law's " << parameters << " fitted parameters";
+    throw std::invalid_argument(out.str());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Johnson-Cook (Eq. 31). Fitted: A, B, n, C, m and Tm; held: Tr = the coolest curve's
+// temperature and rate0 = the slowest curve's rate, the usual choice for hot-working data. With
+// the seed's Tr = 298 K the fit degenerates: 1 - T*^m cannot fall by the factor of about 4 the
+// data fall between 573 and 723 K for any m > 0, so m runs to 0 while A and B grow as 1/m. With
+// Tr at the coolest curve, A is the yield stress there and the constants stay finite; below Tr the
+// thermal factor is 1 (Eq. 31's clamp), so the law does not harden further on a chilled surface.
+// rate0 at the slowest curve for the same reason: below rate0 Eq. 31 has no rate sensitivity.
+// x = [A MPa, B MPa, n, C, m, ln((Tm - T_hottest)/K)]; Tm is kept above the hottest curve, where
+// Eq. 31 would give zero strength.
+struct JohnsonCookSetup {
+  double rate0{};    // 1/s
+  double coolest{};  // K
+  double hottest{};  // K
+};
+
+solver::JohnsonCookParams<double> JohnsonCookFromX(const JohnsonCookSetup& s,
+                                                   const Eigen::VectorXd& x) {
+  solver::JohnsonCookParams<double> p;
+  p.A = x[0] * kPaPerMPa;
+  p.B = x[1] * kPaPerMPa;
+  p.n = x[2];
+  p.C = x[3];
+  p.m = x[4];
+  p.reference_rate = s.rate0;
+  p.reference_temperature = s.coolest;
+  p.melt_temperature = s.hottest + std::exp(x[5]);
+  return p;
+}
+
+// Start point: for fixed (n, m, Tm) on a grid, sigma/theta(T) = A + B eps^n + A C ln(r*) +
+// B C eps^n ln(r*) is linear in (A, B, AC, BC); solved by weighted linear least squares (weights
+// 1/sigma: relative errors), C taken from the AC term. The grid point with the smallest relative
+// error sum of squares starts Levenberg-Marquardt.
+Eigen::VectorXd JohnsonCookStart(const JohnsonCookSetup& s, const std::vector<FlowPoint>& points) {
+  Eigen::VectorXd best(6);
+  double best_sse = std::numeric_limits<double>::infinity();
+  const auto rows = static_cast<Eigen::Index>(points.size());
+  for (double n : {0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 1.0}) {
+    for (double m : {0.05, 0.1, 0.2, 0.3, 0.5, 0.8, 1.0, 1.5, 2.0, 3.0}) {
+      for (double tm_excess : {10.0, 30.0, 60.0, 120.0, 200.0}) {
+        Eigen::VectorXd x(6);
+        x << 1.0, 1.0, n, 0.0, m, std::log(tm_excess);
+        const auto p = JohnsonCookFromX(s, x);
+        Eigen::MatrixXd a(rows, 4);
+        Eigen::VectorXd b(rows);
+        for (Eigen::Index i = 0; i < rows; ++i) {
+          const FlowPoint& q = points[static_cast<std::size_t>(i)];
+          const double theta = solver::FlowStress(p, 0.0, p.reference_rate, q.temperature) / p.A;
+          const double en = std::pow(q.strain, n);
+          const double lr = std::log(q.rate / s.rate0);
+          const double w = theta / (q.stress / kPaPerMPa);
+          a.row(i) << w, w * en, w * lr, w * en * lr;
+          b[i] = 1.0;
+        }
+        const Eigen::Vector4d c = a.colPivHouseholderQr().solve(b);
+        x[0] = c[0];
+        x[1] = c[1];
+        x[3] = c[0] != 0.0 ? c[2] / c[0] : 0.0;
+        const double sse = ObjectiveValue(JohnsonCookFromX(s, x), points, Objective::kSquares);
+        if (sse < best_sse) {
+          best_sse = sse;
+          best = x;
+        }
+      }
+    }
+  }
+  return best;
+}
+
+FitResult FitJohnsonCook(const std::vector<FlowCurve>& curves, const std::vector<FlowPoint>& points,
+                         const FitOptions& options) {
+  JohnsonCookSetup s;
+  s.rate0 = curves.front().strain_rate_per_s;
+  s.hottest = curves.front().temperature_K;
+  s.coolest = curves.front().temperature_K;
+  for (const FlowCurve& c : curves) {
+    s.rate0 = std::min(s.rate0, c.strain_rate_per_s);
+    s.hottest = std::max(s.hottest, c.temperature_K);
+    s.coolest = std::min(s.coolest, c.temperature_K);
+  }
+  const LawBuilder build = [s](const Eigen::VectorXd& x) -> solver::FlowLaw<double> {
+    return JohnsonCookFromX(s, x);
+  };
+  const LeastSquaresOutcome out =
+      MinimizeRelativeError(points, build, JohnsonCookStart(s, points), options);
+  FitResult r;
+  r.law = build(out.x);
+  r.lm_status = out.status;
+  r.function_evaluations = out.function_evaluations;
+  std::ostringstream method;
+  method << "Eq. 31; fitted A, B, n, C, m and Tm (kept above the hottest curve); held Tr = "
+         << s.coolest << " K (the coolest curve) and rate0 = " << s.rate0
+         << " 1/s (the slowest curve); start from a grid over (n, m, Tm) with linear least "
+            "squares for (A, B, C)";
+  r.method = method.str();
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hensel-Spittel. ln(sigma) = ln A + m1 T + m2 ln eps + m3 ln r + m4/eps + m5 T ln(1+eps)
+// + m7 eps + m8 T ln r + m9 ln T (T in C) is linear in all nine constants: the start point is the
+// linear least-squares fit of ln(sigma), whose error is nearly the relative error; then
+// Levenberg-Marquardt on the relative error itself. x = [ln(A/Pa), m1, m2, m3, m4, m5, m7, m8, m9].
+solver::HenselSpittelParams<double> HenselSpittelFromX(const Eigen::VectorXd& x) {
+  solver::HenselSpittelParams<double> p;
+  p.A = std::exp(x[0]);
+  p.m1 = x[1];
+  p.m2 = x[2];
+  p.m3 = x[3];
+  p.m4 = x[4];
+  p.m5 = x[5];
+  p.m7 = x[6];
+  p.m8 = x[7];
+  p.m9 = x[8];
+  return p;
+}
+
+Eigen::VectorXd HenselSpittelLogLinearFit(const std::vector<FlowPoint>& points) {
+  const auto rows = static_cast<Eigen::Index>(points.size());
+  Eigen::MatrixXd a(rows, 9);
+  Eigen::VectorXd b(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const FlowPoint& q = points[static_cast<std::size_t>(i)];
+    const double t = q.temperature - kKelvinAtZeroCelsius;  // C, as the law defines it
+    const double lr = std::log(q.rate);
+    a.row(i) << 1.0, t, std::log(q.strain), lr, 1.0 / q.strain, t * std::log1p(q.strain), q.strain,
+        t * lr, std::log(t);
+    b[i] = std::log(q.stress);
+  }
+  // Columns differ by orders of magnitude (1 vs T ln r ~ 1e3) and 1, T, ln T are nearly
+  // collinear over a 150 K range: equilibrate the columns before the pivoted QR.
+  const Eigen::VectorXd norms = a.colwise().norm().transpose();
+  const Eigen::MatrixXd scaled = a * norms.cwiseInverse().asDiagonal();
+  const Eigen::VectorXd y = scaled.colPivHouseholderQr().solve(b);
+  return y.cwiseQuotient(norms);
+}
+
+FitResult FitHenselSpittel(const std::vector<FlowPoint>& points, const FitOptions& options) {
+  const LawBuilder build = [](const Eigen::VectorXd& x) -> solver::FlowLaw<double> {
+    return HenselSpittelFromX(x);
+  };
+  const LeastSquaresOutcome out =
+      MinimizeRelativeError(points, build, HenselSpittelLogLinearFit(points), options);
+  FitResult r;
+  r.law = build(out.x);
+  r.lm_status = out.status;
+  r.function_evaluations = out.function_evaluations;
+  r.method =
+      "9-parameter form, T in C; start from linear least squares on ln(stress), then "
+      "Levenberg-Marquardt on the relative error";
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Zener-Hollomon, strain-compensated. Each of alpha, n, Q, ln A is a 5th-order polynomial in
+// strain, parameterised in the fit by its values at 6 Chebyshev nodes of the fitted strain range
+// (values of one physical size are far better conditioned than monomial coefficients), turned into
+// the monomial coefficients the solver uses by solving the 6x6 Vandermonde system.
+// x = [alpha(node) 1/MPa x6, n(node) x6, Q(node) kJ/mol x6, ln A(node) x6, ln eps_c].
+constexpr std::size_t kNodes = 6;
+
+struct ZenerHollomonSetup {
+  std::array<double, kNodes> nodes{};  // 1, strains of the polynomial nodes
+  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> vandermonde;
+  double strain_max{};  // 1, largest measured strain
+};
+
+ZenerHollomonSetup MakeZenerHollomonSetup(const std::vector<FlowCurve>& curves, double min_strain) {
+  ZenerHollomonSetup s;
+  double shortest_end = std::numeric_limits<double>::infinity();
+  for (const FlowCurve& c : curves) {
+    s.strain_max = std::max(s.strain_max, c.true_strain.back());
+    shortest_end = std::min(shortest_end, c.true_strain.back());
+  }
+  const double lo = min_strain, hi = shortest_end;
+  const double pi = std::acos(-1.0);
+  Eigen::Matrix<double, 6, 6> v;
+  for (std::size_t k = 0; k < kNodes; ++k) {
+    // Chebyshev nodes, in increasing strain.
+    const double t = -std::cos((2.0 * static_cast<double>(k) + 1.0) * pi / (2.0 * kNodes));
+    s.nodes[k] = 0.5 * (lo + hi) + 0.5 * (hi - lo) * t;
+    for (std::size_t j = 0; j < kNodes; ++j) {
+      v(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j)) =
+          std::pow(s.nodes[k], static_cast<double>(j));
+    }
+  }
+  s.vandermonde.compute(v);
+  return s;
+}
+
+solver::StrainPolynomial<double> Coefficients(const ZenerHollomonSetup& s, const Eigen::VectorXd& x,
+                                              Eigen::Index first, double unit) {
+  const Eigen::Matrix<double, 6, 1> values = x.segment<6>(first) * unit;
+  const Eigen::Matrix<double, 6, 1> c = s.vandermonde.solve(values);
+  solver::StrainPolynomial<double> out{};
+  for (std::size_t k = 0; k < kNodes; ++k)
+    out[k] = c[static_cast<Eigen::Index>(k)];
+  return out;
+}
+
+solver::ZenerHollomonParams<double> ZenerHollomonFromX(const ZenerHollomonSetup& s,
+                                                       const Eigen::VectorXd& x) {
+  solver::ZenerHollomonParams<double> p;
+  p.alpha_per_Pa = Coefficients(s, x, 0, 1.0 / kPaPerMPa);
+  p.n = Coefficients(s, x, 6, 1.0);
+  p.activation_energy_J_per_mol = Coefficients(s, x, 12, kJPerKJ);
+  p.ln_A = Coefficients(s, x, 18, 1.0);
+  p.polynomial_strain_max = s.strain_max;
+  p.onset_strain = std::exp(x[24]);
+  return p;
+}
+
+// The classical regressions at one strain, on the stress of every curve there (MPa):
+//   n' = d ln r / d ln sigma and beta = d ln r / d sigma at constant T (low- and high-stress
+//   limits of the sinh law), alpha = beta / n';
+//   n = d ln r / d ln sinh(alpha sigma) at constant T;
+//   Q = R n d ln sinh(alpha sigma) / d(1/T) at constant rate;
+//   ln A = mean of ln Z - n ln sinh(alpha sigma).
+struct ArrheniusConstants {
+  double alpha_per_MPa{};
+  double n{};
+  double q_kJ_per_mol{};
+  double ln_A{};
+};
+
+double MeanSlope(const std::vector<std::vector<std::size_t>>& groups, const std::vector<double>& x,
+                 const std::vector<double>& y) {
+  std::vector<double> slopes;
+  for (const auto& g : groups) {
+    std::vector<double> gx, gy;
+    for (std::size_t i : g) {
+      gx.push_back(x[i]);
+      gy.push_back(y[i]);
+    }
+    slopes.push_back(Slope(gx, gy));
+  }
+  return Mean(slopes);
+}
+
+ArrheniusConstants ClassicalArrhenius(const std::vector<FlowCurve>& curves, double strain) {
+  const auto by_t = GroupBy(curves, true);
+  const auto by_rate = GroupBy(curves, false);
+  std::vector<double> sigma, ln_sigma, ln_rate, inv_t;
+  for (const FlowCurve& c : curves) {
+    sigma.push_back(StressAt(c, strain) / kPaPerMPa);
+    ln_sigma.push_back(std::log(sigma.back()));
+    ln_rate.push_back(std::log(c.strain_rate_per_s));
+    inv_t.push_back(1.0 / c.temperature_K);
+  }
+  ArrheniusConstants k;
+  const double n_power = MeanSlope(by_t, ln_sigma, ln_rate);
+  const double beta = MeanSlope(by_t, sigma, ln_rate);
+  k.alpha_per_MPa = beta / n_power;
+  // Data too irregular for the regressions (a stress falling with rate at some temperature):
+  // start from the order of magnitude of aluminium alloys instead; Levenberg-Marquardt does the
+  // rest.
+  if (!(k.alpha_per_MPa > 0.0) || !std::isfinite(k.alpha_per_MPa)) k.alpha_per_MPa = 0.01;
+  std::vector<double> ln_sinh;
+  for (double s : sigma)
+    ln_sinh.push_back(std::log(std::sinh(k.alpha_per_MPa * s)));
+  k.n = MeanSlope(by_t, ln_sinh, ln_rate);
+  if (!(k.n > 0.0) || !std::isfinite(k.n)) k.n = 5.0;
+  const double r = solver::GasConstant<double>();
+  k.q_kJ_per_mol = r * k.n * MeanSlope(by_rate, inv_t, ln_sinh) / kJPerKJ;
+  std::vector<double> ln_a;
+  for (std::size_t i = 0; i < curves.size(); ++i) {
+    ln_a.push_back(ln_rate[i] + k.q_kJ_per_mol * kJPerKJ * inv_t[i] / r - k.n * ln_sinh[i]);
+  }
+  k.ln_A = Mean(ln_a);
+  return k;
+}
+
+Eigen::VectorXd ZenerHollomonStart(const ZenerHollomonSetup& s,
+                                   const std::vector<FlowCurve>& curves, double onset_strain) {
+  Eigen::VectorXd x(25);
+  for (std::size_t k = 0; k < kNodes; ++k) {
+    const ArrheniusConstants c = ClassicalArrhenius(curves, s.nodes[k]);
+    const auto i = static_cast<Eigen::Index>(k);
+    x[i] = c.alpha_per_MPa;
+    x[6 + i] = c.n;
+    x[12 + i] = c.q_kJ_per_mol;
+    x[18 + i] = c.ln_A;
+  }
+  x[24] = std::log(onset_strain);
+  return x;
+}
+
+FitResult FitZenerHollomon(const std::vector<FlowCurve>& curves,
+                           const std::vector<FlowPoint>& points, const FitOptions& options) {
+  const ZenerHollomonSetup s = MakeZenerHollomonSetup(curves, options.min_strain);
+  const LawBuilder build = [s](const Eigen::VectorXd& x) -> solver::FlowLaw<double> {
+    return ZenerHollomonFromX(s, x);
+  };
+  // The onset strain is the one constant the regressions cannot see: try a few, keep the best.
+  LeastSquaresOutcome best;
+  best.objective = std::numeric_limits<double>::infinity();
+  for (double onset : {0.005, 0.01, 0.02}) {
+    LeastSquaresOutcome out =
+        MinimizeRelativeError(points, build, ZenerHollomonStart(s, curves, onset), options);
+    if (out.objective < best.objective) best = out;
+  }
+  FitResult r;
+  r.law = build(best.x);
+  r.lm_status = best.status;
+  r.function_evaluations = best.function_evaluations;
+  r.method =
+      "strain-compensated sinh law with onset factor; start from the classical regressions "
+      "(n', beta, n, Q, ln A) at 6 Chebyshev strain nodes, then Levenberg-Marquardt on the "
+      "relative error over all 24 polynomial values and the onset strain";
+  return r;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+std::string_view LawName(LawKind kind) {
+  switch (kind) {
+    case LawKind::kJohnsonCook:
+      return "johnson-cook";
+    case LawKind::kHenselSpittel:
+      return "hensel-spittel";
+    case LawKind::kZenerHollomon:
+      return "zener-hollomon";
+  }
+  return "unknown";
+}
+
+LawKind ParseLawName(std::string_view name) {
+  for (LawKind k : {LawKind::kJohnsonCook, LawKind::kHenselSpittel, LawKind::kZenerHollomon}) {
+    if (name == LawName(k)) return k;
+  }
+  throw std::invalid_argument("flow law '" + std::string(name) +
+                              "' is unknown; expected johnson-cook, hensel-spittel or "
+                              "zener-hollomon");
+}
+
+std::vector<FlowPoint> FitPoints(const std::vector<FlowCurve>& curves, double min_strain) {
+  std::vector<FlowPoint> points;
+  for (std::size_t c = 0; c < curves.size(); ++c) {
+    const FlowCurve& curve = curves[c];
+    for (std::size_t i = 0; i < curve.true_strain.size(); ++i) {
+      if (curve.true_strain[i] < min_strain) continue;
+      points.push_back({curve.true_strain[i], curve.strain_rate_per_s, curve.temperature_K,
+                        curve.true_stress_Pa[i], c});
+    }
+  }
+  return points;
+}
+
+double ObjectiveValue(const solver::FlowLaw<double>& law, const std::vector<FlowPoint>& points,
+                      Objective objective) {
+  double sum = 0.0;
+  for (const FlowPoint& p : points) {
+    const double r = Residual(law, p);
+    sum += objective == Objective::kSquares ? r * r : std::abs(r);
+  }
+  return sum;
+}
+
+std::vector<CurveError> CurveErrors(const solver::FlowLaw<double>& law,
+                                    const std::vector<FlowCurve>& curves, double min_strain) {
+  std::vector<CurveError> errors;
+  for (const FlowCurve& c : curves) {
+    CurveError e{c.temperature_K, c.strain_rate_per_s, 0, 0.0, 0.0};
+    for (std::size_t i = 0; i < c.true_strain.size(); ++i) {
+      if (c.true_strain[i] < min_strain) continue;
+      const double model =
+          solver::Evaluate(law, c.true_strain[i], c.strain_rate_per_s, c.temperature_K);
+      const double error = std::abs(model / c.true_stress_Pa[i] - 1.0);
+      e.mean_abs_rel_error += error;
+      e.max_abs_rel_error = std::max(e.max_abs_rel_error, error);
+      ++e.points;
+    }
+    if (e.points > 0) e.mean_abs_rel_error /= static_cast<double>(e.points);
+    errors.push_back(e);
+  }
+  return errors;
+}
+
+LeastSquaresOutcome MinimizeRelativeError(const std::vector<FlowPoint>& points,
+                                          const LawBuilder& build, const Eigen::VectorXd& x0,
+                                          const FitOptions& options) {
+  const auto n = static_cast<Eigen::Index>(points.size());
+  RelativeErrorFunctor functor{&points, &build, Eigen::VectorXd(x0.size()),
+                               Eigen::VectorXd::Ones(n)};
+  for (Eigen::Index j = 0; j < x0.size(); ++j) {
+    functor.scale[j] = x0[j] != 0.0 ? std::abs(x0[j]) : 1.0;
+  }
+  Eigen::VectorXd z = x0.cwiseQuotient(functor.scale);
+  LeastSquaresOutcome out;
+  const int passes = options.objective == Objective::kAbsolute ? options.reweighting_passes : 0;
+  for (int pass = 0; pass <= passes; ++pass) {
+    Eigen::LevenbergMarquardt<RelativeErrorFunctor> lm(functor);
+    lm.parameters.maxfev = options.max_function_evaluations;
+    lm.parameters.ftol = options.tolerance;
+    lm.parameters.xtol = options.tolerance;
+    out.status = static_cast<int>(lm.minimize(z));
+    out.function_evaluations += static_cast<int>(lm.nfev);
+    // Iteratively reweighted least squares: w_i^2 r_i^2 = |r_i| at the current r_i, so that the
+    // next pass minimises the sum of absolute relative errors, the figure reported per curve.
+    const solver::FlowLaw<double> law = build(z.cwiseProduct(functor.scale));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double r = std::abs(Residual(law, points[static_cast<std::size_t>(i)]));
+      functor.weights[i] = 1.0 / std::sqrt(std::max(r, options.reweighting_floor));
+    }
+  }
+  out.x = z.cwiseProduct(functor.scale);
+  out.objective = ObjectiveValue(build(out.x), points, options.objective);
+  return out;
+}
+
+FitResult FitFlowLaw(LawKind kind, const std::vector<FlowCurve>& curves,
+                     const FitOptions& options) {
+  RequireTwoTemperaturesAndRates(curves);
+  const std::vector<FlowPoint> points = FitPoints(curves, options.min_strain);
+  constexpr std::array<std::size_t, 3> kParameters = {6, 9, 25};
+  RequirePoints(points, kParameters[static_cast<std::size_t>(kind)], options.min_strain);
+  FitResult r;
+  switch (kind) {
+    case LawKind::kJohnsonCook:
+      r = FitJohnsonCook(curves, points, options);
+      break;
+    case LawKind::kHenselSpittel:
+      r = FitHenselSpittel(points, options);
+      break;
+    case LawKind::kZenerHollomon:
+      r = FitZenerHollomon(curves, points, options);
+      break;
+  }
+  r.kind = kind;
+  r.method += options.objective == Objective::kSquares
+                  ? "; minimised: sum of squared relative errors"
+                  : "; minimised: sum of absolute relative errors (least squares, then " +
+                        std::to_string(options.reweighting_passes) +
+                        " reweighted Levenberg-Marquardt passes)";
+  r.curves = CurveErrors(r.law, curves, options.min_strain);
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (const CurveError& e : r.curves) {
+    sum += e.mean_abs_rel_error * static_cast<double>(e.points);
+    count += e.points;
+    r.worst_curve_mean_abs_rel_error =
+        std::max(r.worst_curve_mean_abs_rel_error, e.mean_abs_rel_error);
+  }
+  r.mean_abs_rel_error = sum / static_cast<double>(count);
+  return r;
+}
+
+}  // namespace forgetwin::replay

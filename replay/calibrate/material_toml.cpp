@@ -1,0 +1,304 @@
+#include "replay/calibrate/material_toml.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+#include <type_traits>
+
+#include <toml++/toml.h>
+
+namespace forgetwin::replay {
+namespace {
+
+constexpr double kPaPerMPa = 1.0e6;
+
+// ---------------------------------------------------------------------------------------------
+// Writing.
+
+// 17 significant digits, always with a '.' or an exponent (a bare "420" would be a TOML integer).
+std::string Number(double v) {
+  std::ostringstream s;
+  s << std::setprecision(17) << v;
+  std::string text = s.str();
+  if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
+  return text;
+}
+
+class TomlWriter {
+ public:
+  void Comment(std::string_view text) {
+    std::istringstream lines{std::string(text)};
+    std::string line;
+    while (std::getline(lines, line))
+      out_ << (line.empty() ? "#" : "# " + line) << "\n";
+  }
+  void Key(std::string_view key, double value, std::string_view unit) {
+    out_ << key << " = " << Number(value) << "  # " << unit << "\n";
+  }
+  void Key(std::string_view key, std::string_view value) {
+    out_ << key << " = \"" << value << "\"\n";
+  }
+  void Array(std::string_view key, const solver::StrainPolynomial<double>& c, double unit_factor,
+             std::string_view unit) {
+    out_ << key << " = [";
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      out_ << (k ? ", " : "") << Number(c[k] * unit_factor);
+    }
+    out_ << "]  # " << unit << "; c0..c5 of c0 + c1 eps + ... + c5 eps^5\n";
+  }
+  std::string Text() const { return out_.str(); }
+
+ private:
+  std::ostringstream out_;
+};
+
+void Write(TomlWriter& w, const solver::JohnsonCookParams<double>& p) {
+  w.Key("law", "johnson-cook");
+  w.Comment("sigma = (A + B eps^n) (1 + C ln(rate/rate0)) (1 - T*^m), T* = (T - Tr)/(Tm - Tr)");
+  w.Key("A_MPa", p.A / kPaPerMPa, "MPa, yield stress at rate0 and Tr");
+  w.Key("B_MPa", p.B / kPaPerMPa, "MPa, hardening modulus");
+  w.Key("n", p.n, "1, hardening exponent");
+  w.Key("C", p.C, "1, strain-rate sensitivity");
+  w.Key("m", p.m, "1, thermal-softening exponent");
+  w.Key("reference_rate_per_s", p.reference_rate, "1/s, rate0");
+  w.Key("reference_temperature_K", p.reference_temperature, "K, Tr");
+  w.Key("melt_temperature_K", p.melt_temperature, "K, Tm");
+}
+
+void Write(TomlWriter& w, const solver::HenselSpittelParams<double>& p) {
+  w.Key("law", "hensel-spittel");
+  w.Comment(
+      "sigma = A e^(m1 T) eps^m2 rate^m3 e^(m4/eps) (1+eps)^(m5 T) e^(m7 eps) rate^(m8 T) T^m9\n"
+      "with T in degrees CELSIUS (the FORGE / QForm convention), rate in 1/s");
+  w.Key("A_MPa", p.A / kPaPerMPa, "MPa");
+  w.Key("m1_per_C", p.m1, "1/C");
+  w.Key("m2", p.m2, "1");
+  w.Key("m3", p.m3, "1");
+  w.Key("m4", p.m4, "1");
+  w.Key("m5_per_C", p.m5, "1/C");
+  w.Key("m7", p.m7, "1");
+  w.Key("m8_per_C", p.m8, "1/C");
+  w.Key("m9", p.m9, "1");
+  w.Key("strain_min", p.strain_min, "1, strain floor");
+  w.Key("rate_min_per_s", p.rate_min, "1/s, strain-rate floor");
+  w.Key("temperature_min_C", p.temperature_min_C, "C, temperature floor");
+}
+
+void Write(TomlWriter& w, const solver::ZenerHollomonParams<double>& p) {
+  w.Key("law", "zener-hollomon");
+  w.Comment(
+      "sigma = (1 - exp(-eps/onset_strain)) (1/alpha) asinh((Z/A)^(1/n)), Z = rate exp(Q/(R T)),\n"
+      "R = 8.314462618 J/(mol K), T in K, rate in 1/s; alpha, n, Q and ln A are polynomials in\n"
+      "the true strain, frozen beyond polynomial_strain_max");
+  w.Array("alpha_per_MPa_coeffs", p.alpha_per_Pa, kPaPerMPa, "1/MPa");
+  w.Array("n_coeffs", p.n, 1.0, "1");
+  w.Array("activation_energy_J_per_mol_coeffs", p.activation_energy_J_per_mol, 1.0, "J/mol");
+  w.Array("ln_A_per_s_coeffs", p.ln_A, 1.0, "ln(A / (1/s))");
+  w.Key("polynomial_strain_max", p.polynomial_strain_max, "1");
+  w.Key("onset_strain", p.onset_strain, "1, 0 = no onset factor");
+  w.Key("rate_min_per_s", p.rate_min, "1/s, strain-rate floor");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading.
+
+class TableReader {
+ public:
+  TableReader(const toml::table& t, std::string source) : t_(t), source_(std::move(source)) {}
+
+  double Number(std::string_view key, std::string_view expected) {
+    used_.insert(std::string(key));
+    const toml::node* node = t_.get(key);
+    if (!node) Missing(key, expected);
+    const std::optional<double> v = node->value<double>();
+    if (!v || !std::isfinite(*v)) Bad(*node, key, expected);
+    return *v;
+  }
+
+  double Positive(std::string_view key, std::string_view expected) {
+    const double v = Number(key, expected);
+    if (!(v > 0.0)) Bad(*t_.get(key), key, expected);
+    return v;
+  }
+
+  double NonNegative(std::string_view key, std::string_view expected) {
+    const double v = Number(key, expected);
+    if (!(v >= 0.0)) Bad(*t_.get(key), key, expected);
+    return v;
+  }
+
+  solver::StrainPolynomial<double> Coefficients(std::string_view key, double to_si,
+                                                std::string_view unit) {
+    used_.insert(std::string(key));
+    const std::string expected = "an array of 6 numbers (" + std::string(unit) + ")";
+    const toml::node* node = t_.get(key);
+    if (!node) Missing(key, expected);
+    const toml::array* a = node->as_array();
+    if (!a || a->size() != 6) Bad(*node, key, expected);
+    solver::StrainPolynomial<double> c{};
+    for (std::size_t k = 0; k < 6; ++k) {
+      const std::optional<double> v = (*a)[k].value<double>();
+      if (!v || !std::isfinite(*v)) Bad((*a)[k], key, expected);
+      c[k] = *v * to_si;
+    }
+    return c;
+  }
+
+  // Every key of the table must have been read: an accepted but ignored key is an error.
+  void RejectUnused() const {
+    for (const auto& [key, node] : t_) {
+      if (!used_.count(std::string(key.str()))) {
+        std::ostringstream out;
+        out << source_ << ":" << key.source().begin.line << ":" << key.source().begin.column
+            << ": [material.flow_law] key '" << key.str() << "' is not a parameter of this law; "
+            << "expected only the keys " << Keys();
+        throw MaterialTomlError(out.str());
+      }
+    }
+  }
+
+  std::string Where(const toml::node& node) const {
+    std::ostringstream out;
+    out << source_ << ":" << node.source().begin.line << ":" << node.source().begin.column
+        << ": [material.flow_law] ";
+    return out.str();
+  }
+
+ private:
+  [[noreturn]] void Missing(std::string_view key, std::string_view expected) const {
+    throw MaterialTomlError(source_ + ": [material.flow_law] has no key '" + std::string(key) +
+                            "'; expected " + std::string(expected));
+  }
+  [[noreturn]] void Bad(const toml::node& node, std::string_view key,
+                        std::string_view expected) const {
+    std::ostringstream out;
+    out << Where(node) << "key '" << key << "' = ";
+    node.visit([&](const auto& value) { out << value; });
+    out << "; expected " << expected;
+    throw MaterialTomlError(out.str());
+  }
+  std::string Keys() const {
+    std::string keys;
+    for (const std::string& k : used_)
+      keys += (keys.empty() ? "" : ", ") + k;
+    return keys;
+  }
+
+  const toml::table& t_;
+  std::string source_;
+  std::set<std::string> used_{"law"};
+};
+
+solver::JohnsonCookParams<double> ReadJohnsonCook(TableReader& r) {
+  solver::JohnsonCookParams<double> p;
+  p.A = r.Number("A_MPa", "a number in MPa") * kPaPerMPa;
+  p.B = r.Number("B_MPa", "a number in MPa") * kPaPerMPa;
+  p.n = r.Number("n", "a number");
+  p.C = r.Number("C", "a number");
+  p.m = r.Number("m", "a number");
+  p.reference_rate = r.Positive("reference_rate_per_s", "a rate > 0 in 1/s");
+  p.reference_temperature = r.Positive("reference_temperature_K", "a temperature > 0 in K");
+  p.melt_temperature =
+      r.Number("melt_temperature_K", "a temperature in K above reference_temperature_K");
+  return p;
+}
+
+solver::HenselSpittelParams<double> ReadHenselSpittel(TableReader& r) {
+  solver::HenselSpittelParams<double> p;
+  p.A = r.Positive("A_MPa", "a stress > 0 in MPa") * kPaPerMPa;
+  p.m1 = r.Number("m1_per_C", "a number in 1/C");
+  p.m2 = r.Number("m2", "a number");
+  p.m3 = r.Number("m3", "a number");
+  p.m4 = r.Number("m4", "a number");
+  p.m5 = r.Number("m5_per_C", "a number in 1/C");
+  p.m7 = r.Number("m7", "a number");
+  p.m8 = r.Number("m8_per_C", "a number in 1/C");
+  p.m9 = r.Number("m9", "a number");
+  p.strain_min = r.Positive("strain_min", "a strain > 0");
+  p.rate_min = r.Positive("rate_min_per_s", "a rate > 0 in 1/s");
+  p.temperature_min_C = r.Positive("temperature_min_C", "a temperature > 0 in C");
+  return p;
+}
+
+solver::ZenerHollomonParams<double> ReadZenerHollomon(TableReader& r) {
+  solver::ZenerHollomonParams<double> p;
+  p.alpha_per_Pa = r.Coefficients("alpha_per_MPa_coeffs", 1.0 / kPaPerMPa, "1/MPa");
+  p.n = r.Coefficients("n_coeffs", 1.0, "1");
+  p.activation_energy_J_per_mol =
+      r.Coefficients("activation_energy_J_per_mol_coeffs", 1.0, "J/mol");
+  p.ln_A = r.Coefficients("ln_A_per_s_coeffs", 1.0, "ln(A / (1/s))");
+  p.polynomial_strain_max = r.Positive("polynomial_strain_max", "a strain > 0");
+  p.onset_strain = r.NonNegative("onset_strain", "a strain >= 0 (0 = no onset factor)");
+  p.rate_min = r.Positive("rate_min_per_s", "a rate > 0 in 1/s");
+  return p;
+}
+
+}  // namespace
+
+std::string FlowLawToml(const solver::FlowLaw<double>& law, std::string_view header_comment) {
+  TomlWriter w;
+  w.Comment(header_comment);
+  w.Comment("");
+  std::string_view table = "[material.flow_law]\n";
+  std::string text = w.Text() + std::string(table);
+  TomlWriter body;
+  std::visit([&](const auto& p) { Write(body, p); }, law);
+  return text + body.Text();
+}
+
+solver::FlowLaw<double> ParseFlowLawToml(std::string_view text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream out;
+    out << source_name << ":" << e.source().begin.line << ":" << e.source().begin.column
+        << ": not valid TOML: " << e.description();
+    throw MaterialTomlError(out.str());
+  }
+  const toml::table* flow = root["material"]["flow_law"].as_table();
+  if (!flow) {
+    throw MaterialTomlError(source_name +
+                            ": no [material.flow_law] table; expected one with a key law");
+  }
+  TableReader r(*flow, source_name);
+  const toml::node* law_node = flow->get("law");
+  const std::optional<std::string> law = law_node ? law_node->value<std::string>() : std::nullopt;
+  solver::FlowLaw<double> out;
+  if (law == "johnson-cook") {
+    out = ReadJohnsonCook(r);
+  } else if (law == "hensel-spittel") {
+    out = ReadHenselSpittel(r);
+  } else if (law == "zener-hollomon") {
+    out = ReadZenerHollomon(r);
+  } else {
+    std::ostringstream msg;
+    msg << (law_node ? r.Where(*law_node) : source_name + ": [material.flow_law] ")
+        << "law = " << (law_node ? law_node->value_or<std::string>("(not a string)") : "(missing)")
+        << "; expected \"johnson-cook\", \"hensel-spittel\" or \"zener-hollomon\"";
+    throw MaterialTomlError(msg.str());
+  }
+  r.RejectUnused();
+  if (const auto* jc = std::get_if<solver::JohnsonCookParams<double>>(&out)) {
+    if (!(jc->melt_temperature > jc->reference_temperature)) {
+      throw MaterialTomlError(r.Where(*flow->get("melt_temperature_K")) +
+                              "melt_temperature_K = " + Number(jc->melt_temperature) +
+                              "; expected a temperature above reference_temperature_K");
+    }
+  }
+  return out;
+}
+
+solver::FlowLaw<double> ReadFlowLawToml(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) {
+    throw MaterialTomlError(path.string() + ": cannot open the file; expected a TOML case file");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseFlowLawToml(text.str(), path.string());
+}
+
+}  // namespace forgetwin::replay

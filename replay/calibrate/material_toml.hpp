@@ -1,0 +1,36 @@
+// The [material.flow_law] block of a case file: written by forge-calibrate, read back by the
+// case reader. Every key carries its unit in its name (MPa, K, 1/s, J/mol, C) or is
+// dimensionless; the solver's structs are in SI (Pa), the conversion happens here.
+//
+//   [material.flow_law]
+//   law = "johnson-cook" | "hensel-spittel" | "zener-hollomon"
+//   ...the law's keys, all required, none other accepted (a key the reader ignored would be a
+//   parameter without effect)...
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "solver/flow_stress.hpp"
+
+namespace forgetwin::replay {
+
+class MaterialTomlError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// TOML text of `law` as a [material.flow_law] table, after `header_comment` (each of its lines
+// is written as a '#' comment). Numbers are written with 17 significant digits, so that reading
+// the text back gives the same stresses to the last bit or two.
+std::string FlowLawToml(const solver::FlowLaw<double>& law, std::string_view header_comment);
+
+// Reads the [material.flow_law] table of TOML `text`; `source_name` names the file in errors.
+// Throws MaterialTomlError naming the file, line, key, value and what was expected.
+solver::FlowLaw<double> ParseFlowLawToml(std::string_view text, const std::string& source_name);
+
+solver::FlowLaw<double> ReadFlowLawToml(const std::filesystem::path& path);
+
+}  // namespace forgetwin::replay

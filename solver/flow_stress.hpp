@@ -1,0 +1,307 @@
+// Hot-working flow-stress laws: sigma_y(plastic strain, plastic strain rate, temperature).
+//
+// Pure functions on plain parameter structs, templated on the scalar type S (float or double
+// today; a fixed-point type later). The bodies use no `double`: constants are written as S(...)
+// and the transcendental functions are called unqualified after `using std::...`, so that a
+// scalar type with its own exp/log/pow found by argument-dependent lookup drops in.
+//
+// Common interface of every law (units: stress Pa, strain 1, rate 1/s, temperature K):
+//   S FlowStress(const Params&, S plastic_strain, S plastic_rate, S temperature_K);
+//   FlowStressSlopes<S> FlowStressAndSlopes(const Params&, S plastic_strain, S plastic_rate,
+//                                           S temperature_K);
+// The slopes are the analytic partial derivatives d(sigma)/d(eps) [Pa] and
+// d(sigma)/d(rate) [Pa s] that the Newton return mapping of the plasticity update needs. Where a
+// law clamps an argument (a floor or a cap), the slope with respect to that argument is the slope
+// of the clamped function, i.e. zero on the clamped side.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <variant>
+
+namespace forgetwin::solver {
+
+// Flow stress and its partial derivatives at one state.
+template <typename S>
+struct FlowStressSlopes {
+  S stress{};             // Pa, flow stress sigma_y
+  S d_stress_d_strain{};  // Pa, d(sigma_y)/d(plastic strain) at fixed rate and temperature
+  S d_stress_d_rate{};    // Pa s, d(sigma_y)/d(plastic strain rate) at fixed strain and temperature
+};
+
+// Universal gas constant, J/(mol K) (CODATA 2018, exact).
+template <typename S>
+constexpr S GasConstant() {
+  return S(8.314462618);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Johnson-Cook, the seed's Eq. 31:
+//   sigma = (A + B eps^n) (1 + C ln(rate/rate0)) (1 - T*^m),  T* = (T - Tr)/(Tm - Tr).
+// Documented clamps: eps <= 0 gives the strain factor A; rate < rate0 floors the rate factor at 1
+// (the ln term is clamped at 0, which also covers rate <= 0); T <= Tr gives a thermal factor of 1;
+// T >= Tm gives 0 (no strength above the melt temperature).
+template <typename S>
+struct JohnsonCookParams {
+  S A{};                      // Pa, yield stress at the reference rate and temperature
+  S B{};                      // Pa, strain-hardening modulus
+  S n{1};                     // 1, strain-hardening exponent
+  S C{};                      // 1, strain-rate sensitivity
+  S reference_rate{1};        // 1/s, rate0 of Eq. 31
+  S reference_temperature{};  // K, Tr of Eq. 31 (room temperature in the seed)
+  S melt_temperature{1};      // K, Tm of Eq. 31; must exceed reference_temperature
+  S m{1};                     // 1, thermal-softening exponent
+};
+
+// The seed's Table 1 (an aluminium alloy; not the same temper as the shared 7075 flow curves).
+template <typename S>
+JohnsonCookParams<S> SeedTable1JohnsonCook() {
+  JohnsonCookParams<S> p;
+  p.A = S(420.0e6);                     // Pa
+  p.B = S(465.0e6);                     // Pa
+  p.n = S(0.5088);                      // 1
+  p.C = S(0.862);                       // 1
+  p.reference_rate = S(0.1);            // 1/s
+  p.reference_temperature = S(298.15);  // K (25 C)
+  p.melt_temperature = S(914.15);       // K (641 C)
+  p.m = S(0.081);                       // 1
+  return p;
+}
+
+namespace detail {
+
+// Strain factor A + B eps^n of Eq. 31 and its derivative in eps [Pa]. At eps <= 0 the factor is A
+// and the slope is the left derivative 0 (for n < 1 the right one is infinite).
+template <typename S>
+void JohnsonCookStrainFactor(const JohnsonCookParams<S>& p, S eps, S& value, S& slope) {
+  using std::pow;
+  if (eps <= S(0)) {
+    value = p.A;
+    slope = S(0);
+    return;
+  }
+  const S eps_n = pow(eps, p.n);
+  value = p.A + p.B * eps_n;
+  slope = p.B * p.n * eps_n / eps;
+}
+
+// Rate factor 1 + C ln(rate/rate0), floored at 1 below rate0; derivative in rate [s].
+template <typename S>
+void JohnsonCookRateFactor(const JohnsonCookParams<S>& p, S rate, S& value, S& slope) {
+  using std::log;
+  if (rate <= p.reference_rate) {
+    value = S(1);
+    slope = S(0);
+    return;
+  }
+  value = S(1) + p.C * log(rate / p.reference_rate);
+  slope = p.C / rate;
+}
+
+// Thermal factor 1 - T*^m, 1 at or below Tr and 0 at or above Tm. Written as
+// -expm1(m log1p(T* - 1)) with T* - 1 = -(Tm - T)/(Tm - Tr): near the melt temperature the plain
+// 1 - T*^m cancels catastrophically (in float, 14 K below Tm loses three digits).
+template <typename S>
+S JohnsonCookThermalFactor(const JohnsonCookParams<S>& p, S temperature) {
+  using std::expm1;
+  using std::log1p;
+  if (temperature <= p.reference_temperature) return S(1);
+  if (temperature >= p.melt_temperature) return S(0);
+  const S below_melt = (p.melt_temperature - temperature) /
+                       (p.melt_temperature - p.reference_temperature);  // 1 - T*
+  return -expm1(p.m * log1p(-below_melt));
+}
+
+}  // namespace detail
+
+template <typename S>
+FlowStressSlopes<S> FlowStressAndSlopes(const JohnsonCookParams<S>& p, S plastic_strain,
+                                        S plastic_rate, S temperature) {
+  S strain_factor{}, strain_slope{}, rate_factor{}, rate_slope{};
+  detail::JohnsonCookStrainFactor(p, plastic_strain, strain_factor, strain_slope);
+  detail::JohnsonCookRateFactor(p, plastic_rate, rate_factor, rate_slope);
+  const S thermal = detail::JohnsonCookThermalFactor(p, temperature);
+  return {strain_factor * rate_factor * thermal, strain_slope * rate_factor * thermal,
+          strain_factor * rate_slope * thermal};
+}
+
+template <typename S>
+S FlowStress(const JohnsonCookParams<S>& p, S plastic_strain, S plastic_rate, S temperature) {
+  return FlowStressAndSlopes(p, plastic_strain, plastic_rate, temperature).stress;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hensel-Spittel, the 9-parameter form of FORGE and QForm:
+//   sigma = A e^{m1 T} eps^{m2} rate^{m3} e^{m4/eps} (1+eps)^{m5 T} e^{m7 eps} rate^{m8 T} T^{m9}
+// with T in DEGREES CELSIUS, as the industrial codes define it, so that their published constants
+// can be used unchanged. The function itself takes the temperature in kelvin like every law here
+// and converts (T_C = T_K - 273.15). Documented floors: eps below strain_min is raised to
+// strain_min (eps^m2 and e^{m4/eps} diverge at 0), rate below rate_min to rate_min (ln 0), and
+// T_C below temperature_min_C to temperature_min_C (T^m9 needs T_C > 0; the law is a hot-working
+// fit and meaningless near 0 C anyway).
+template <typename S>
+struct HenselSpittelParams {
+  S A{};                      // Pa, the law's prefactor
+  S m1{};                     // 1/C, exponential temperature sensitivity
+  S m2{};                     // 1, strain-hardening exponent
+  S m3{};                     // 1, strain-rate sensitivity
+  S m4{};                     // 1, coefficient of e^{m4/eps} (initial rise / softening)
+  S m5{};                     // 1/C, temperature-dependent strain term (1+eps)^{m5 T}
+  S m7{};                     // 1, strain-softening coefficient of e^{m7 eps}
+  S m8{};                     // 1/C, temperature-dependent rate sensitivity rate^{m8 T}
+  S m9{};                     // 1, power of the temperature T^{m9} (T in C)
+  S strain_min{S(1.0e-3)};    // 1, floor on the strain
+  S rate_min{S(1.0e-6)};      // 1/s, floor on the strain rate
+  S temperature_min_C{S(1)};  // C, floor on the Celsius temperature
+};
+
+template <typename S>
+FlowStressSlopes<S> FlowStressAndSlopes(const HenselSpittelParams<S>& p, S plastic_strain,
+                                        S plastic_rate, S temperature) {
+  using std::exp;
+  using std::log;
+  const bool strain_floored = plastic_strain < p.strain_min;
+  const bool rate_floored = plastic_rate < p.rate_min;
+  const S eps = strain_floored ? p.strain_min : plastic_strain;
+  const S rate = rate_floored ? p.rate_min : plastic_rate;
+  const S celsius_raw = temperature - S(273.15);
+  const S celsius = celsius_raw < p.temperature_min_C ? p.temperature_min_C : celsius_raw;
+  const S ln_rate = log(rate);
+  // ln(sigma) is linear in (ln A, m1, ..., m9): the same sum the calibration fits.
+  const S ln_stress = log(p.A) + p.m1 * celsius + p.m2 * log(eps) + p.m3 * ln_rate + p.m4 / eps +
+                      p.m5 * celsius * log(S(1) + eps) + p.m7 * eps + p.m8 * celsius * ln_rate +
+                      p.m9 * log(celsius);
+  const S stress = exp(ln_stress);
+  const S dln_deps = p.m2 / eps - p.m4 / (eps * eps) + p.m5 * celsius / (S(1) + eps) + p.m7;
+  const S dln_drate = (p.m3 + p.m8 * celsius) / rate;
+  return {stress, strain_floored ? S(0) : stress * dln_deps,
+          rate_floored ? S(0) : stress * dln_drate};
+}
+
+template <typename S>
+S FlowStress(const HenselSpittelParams<S>& p, S plastic_strain, S plastic_rate, S temperature) {
+  return FlowStressAndSlopes(p, plastic_strain, plastic_rate, temperature).stress;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Zener-Hollomon, strain-compensated Arrhenius hyperbolic-sine law:
+//   Z = rate exp(Q/(R T)),   sigma = onset(eps) (1/alpha) asinh((Z/A)^{1/n}),
+// where alpha [1/Pa], n [1], Q [J/mol] and ln A [A in 1/s] are each a 5th-order polynomial in the
+// strain (the usual strain compensation), c0 + c1 eps + ... + c5 eps^5. The polynomials are
+// evaluated at eps clamped to [0, polynomial_strain_max]: beyond the calibrated range a 5th-order
+// polynomial runs away, so the constants are frozen there instead.
+// onset(eps) = 1 - exp(-eps/onset_strain) lets the curve start from a small stress at eps = 0 (the
+// rise to the first plateau); onset_strain = 0, the default, keeps the plain law (onset = 1).
+// Rate below rate_min is raised to rate_min (ln 0).
+// Precision: fitted 5th-order coefficients are large and alternate in sign (on the committed 7075
+// fit, sum |c_k eps^k| is about 300 times Q), so in float the stress carries a rounding error of
+// about 2e-4 relative, against 1e-5 for Hensel-Spittel and 3e-7 for Johnson-Cook.
+template <typename S>
+using StrainPolynomial = std::array<S, 6>;  // c0..c5, value = sum c_k eps^k
+
+template <typename S>
+struct ZenerHollomonParams {
+  StrainPolynomial<S> alpha_per_Pa{};                 // 1/Pa, stress multiplier alpha(eps)
+  StrainPolynomial<S> n{};                            // 1, stress exponent n(eps)
+  StrainPolynomial<S> activation_energy_J_per_mol{};  // J/mol, Q(eps)
+  StrainPolynomial<S> ln_A{};                         // 1, ln(A / (1/s)), A(eps) in 1/s
+  S polynomial_strain_max{S(1)};                      // 1, polynomials frozen beyond this strain
+  S onset_strain{};                                   // 1, eps_c of the onset factor; 0 = off
+  S rate_min{S(1.0e-6)};                              // 1/s, floor on the strain rate
+};
+
+namespace detail {
+
+// Polynomial value and derivative at x (Horner), c0 + c1 x + ... + c5 x^5.
+template <typename S>
+void PolynomialAndSlope(const StrainPolynomial<S>& c, S x, S& value, S& slope) {
+  value = c[5];
+  slope = S(0);
+  for (std::size_t k = 5; k-- > 0;) {
+    slope = slope * x + value;
+    value = value * x + c[k];
+  }
+}
+
+// asinh(e^y) and its derivative d/dy = 1/sqrt(1 + e^{-2y}), without overflowing e^y: for
+// y > 20, asinh(e^y) = y + ln 2 + O(e^{-2y}) (below the double rounding at that size).
+template <typename S>
+void AsinhOfExp(S y, S& value, S& slope) {
+  using std::asinh;
+  using std::exp;
+  using std::log;
+  using std::sqrt;
+  if (y > S(20)) {
+    value = y + log(S(2));
+    slope = S(1);
+    return;
+  }
+  value = asinh(exp(y));
+  slope = S(1) / sqrt(S(1) + exp(S(-2) * y));
+}
+
+}  // namespace detail
+
+template <typename S>
+FlowStressSlopes<S> FlowStressAndSlopes(const ZenerHollomonParams<S>& p, S plastic_strain,
+                                        S plastic_rate, S temperature) {
+  using std::exp;
+  using std::log;
+  const bool rate_floored = plastic_rate < p.rate_min;
+  const S rate = rate_floored ? p.rate_min : plastic_rate;
+  const bool below = plastic_strain < S(0);
+  const bool above = plastic_strain > p.polynomial_strain_max;
+  const S eps_poly = below ? S(0) : (above ? p.polynomial_strain_max : plastic_strain);
+  // Frozen polynomials (strain clamped) contribute no strain slope.
+  const S poly_on = (below || above) ? S(0) : S(1);
+  S alpha{}, dalpha{}, n{}, dn{}, q{}, dq{}, ln_a{}, dln_a{};
+  detail::PolynomialAndSlope(p.alpha_per_Pa, eps_poly, alpha, dalpha);
+  detail::PolynomialAndSlope(p.n, eps_poly, n, dn);
+  detail::PolynomialAndSlope(p.activation_energy_J_per_mol, eps_poly, q, dq);
+  detail::PolynomialAndSlope(p.ln_A, eps_poly, ln_a, dln_a);
+  const S rt = GasConstant<S>() * temperature;
+  const S ln_z_over_a = log(rate) + q / rt - ln_a;  // ln(Z/A)
+  const S y = ln_z_over_a / n;                      // ln((Z/A)^{1/n})
+  S asinh_value{}, asinh_slope{};
+  detail::AsinhOfExp(y, asinh_value, asinh_slope);
+  const S base = asinh_value / alpha;  // Pa, the plain Arrhenius stress
+  const S dy_deps = poly_on * ((dq / rt - dln_a) / n - ln_z_over_a * dn / (n * n));
+  const S dbase_deps = poly_on * (-dalpha / alpha) * base + asinh_slope * dy_deps / alpha;
+  const S dbase_drate = rate_floored ? S(0) : asinh_slope / (alpha * n * rate);
+  S onset = S(1), donset = S(0);
+  if (p.onset_strain > S(0)) {
+    const S e = exp(-(plastic_strain < S(0) ? S(0) : plastic_strain) / p.onset_strain);
+    onset = S(1) - e;
+    donset = plastic_strain < S(0) ? S(0) : e / p.onset_strain;
+  }
+  return {onset * base, donset * base + onset * dbase_deps, onset * dbase_drate};
+}
+
+template <typename S>
+S FlowStress(const ZenerHollomonParams<S>& p, S plastic_strain, S plastic_rate, S temperature) {
+  return FlowStressAndSlopes(p, plastic_strain, plastic_rate, temperature).stress;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One flow law of the three, chosen in the case file; dispatched by std::visit (no virtual call).
+template <typename S>
+using FlowLaw = std::variant<JohnsonCookParams<S>, HenselSpittelParams<S>, ZenerHollomonParams<S>>;
+
+template <typename S>
+S Evaluate(const FlowLaw<S>& law, S plastic_strain, S plastic_rate, S temperature) {
+  return std::visit(
+      [&](const auto& p) { return FlowStress(p, plastic_strain, plastic_rate, temperature); }, law);
+}
+
+template <typename S>
+FlowStressSlopes<S> EvaluateWithSlopes(const FlowLaw<S>& law, S plastic_strain, S plastic_rate,
+                                       S temperature) {
+  return std::visit(
+      [&](const auto& p) {
+        return FlowStressAndSlopes(p, plastic_strain, plastic_rate, temperature);
+      },
+      law);
+}
+
+}  // namespace forgetwin::solver

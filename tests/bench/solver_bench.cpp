@@ -1,0 +1,67 @@
+// Particle-steps per second of TlsphSolver::Step() on one core, for the seed's billet
+// (25.4 mm x 25.4 mm cylinder): 3-D and axisymmetric at the same spacing, float and double.
+// items_per_second is the figure (particle-steps / s). The argument is particles across the
+// radius: 9 gives 4,572 particles in 3-D (dx = 1.41 mm).
+#include <benchmark/benchmark.h>
+
+#include "solver/tlsph.hpp"
+
+namespace forgetwin::solver {
+namespace {
+
+template <typename S>
+Material<S> Aluminium() {
+  Material<S> m;
+  m.density = S(2810);
+  m.youngs_modulus = S(70e9);
+  m.poisson_ratio = S(0.33);
+  return m;
+}
+
+template <typename S, int Dim>
+void RunSteps(benchmark::State& bench, const ReferenceParticles<S, Dim>& particles,
+              SolverConfig<S> config) {
+  TlsphSolver<S, Dim> solver(particles, Aluminium<S>(), config);
+  // A small compressive velocity field so that the stress is not zero.
+  solver.SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
+                         [](const Vec<S, Dim>& X) {
+                           Vec<S, Dim> v = Vec<S, Dim>::Zero();
+                           v[Dim - 1] = S(-0.1) * X[Dim - 1] / S(0.0254);
+                           return v;
+                         });
+  const S dt = solver.StableTimeStep();
+  for (auto _ : bench) {
+    solver.Step(dt);
+    benchmark::DoNotOptimize(solver.state().f.data());
+  }
+  bench.SetItemsProcessed(bench.iterations() * static_cast<std::int64_t>(solver.size()));
+  bench.counters["particles"] = static_cast<double>(solver.size());
+  bench.counters["neighbours"] =
+      static_cast<double>(solver.model().pair_count()) / static_cast<double>(solver.size());
+}
+
+template <typename S>
+void BM_Step_3D(benchmark::State& bench) {
+  const auto n = static_cast<int>(bench.range(0));
+  const S radius = S(0.0127), dx = radius / S(n);
+  SolverConfig<S> config;
+  config.kernel.h_over_dx = S(1.05);
+  RunSteps<S, 3>(bench, MakeCylinder3D<S>(radius, S(2) * radius, dx), config);
+}
+
+template <typename S>
+void BM_Step_Axisym(benchmark::State& bench) {
+  const auto n = static_cast<int>(bench.range(0));
+  const S radius = S(0.0127), dx = radius / S(n);
+  RunSteps<S, 2>(bench, MakeAxisymmetricCylinder<S>(radius, S(2) * radius, dx), SolverConfig<S>{});
+}
+
+BENCHMARK(BM_Step_3D<double>)->Name("BM_Step_3D_double")->Arg(9)->Arg(2);
+BENCHMARK(BM_Step_3D<float>)->Name("BM_Step_3D_float")->Arg(9)->Arg(2);
+BENCHMARK(BM_Step_Axisym<double>)->Name("BM_Step_Axisym_double")->Arg(9)->Arg(2);
+BENCHMARK(BM_Step_Axisym<float>)->Name("BM_Step_Axisym_float")->Arg(9)->Arg(2);
+
+}  // namespace
+}  // namespace forgetwin::solver
+
+BENCHMARK_MAIN();
