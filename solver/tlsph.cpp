@@ -46,6 +46,10 @@ TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
   state_.F.assign(n, Mat3<S>::Identity());
   state_.P.assign(n, Mat3<S>::Zero());
   state_.work_density.assign(n, S(0));
+  state_.plastic.assign(n, PlasticPoint<S>{});
+  state_.temperature.assign(n, S(293.15));
+  state_.heat_source.assign(n, S(0));
+  state_.plastic_work.assign(n, S(0));
   q_.assign(n, Mat<S, Dim>::Zero());
   hoop_.assign(n, S(0));
   pair_error_.assign(model_.pair_count(), S(0));
@@ -93,23 +97,37 @@ void TlsphSolver<S, Dim>::ComputeDeformationGradient() {
   }
 }
 
-// Constitutive update and the per-particle force factors Q_i = V0_i P_i. The seam where the
-// thermo-viscoplastic update plugs in (issue 4).
+// Constitutive update and the per-particle force factors Q_i = V0_i P_i. dt = 0 evaluates the
+// stress of the current F without advancing the plastic state (set-up).
 template <typename S, int Dim>
-StepReport TlsphSolver<S, Dim>::UpdateStress() {
+StepReport TlsphSolver<S, Dim>::UpdateStress(S dt) {
   StepReport report;
+  auto raise = [&report](StepStatus status, std::size_t i) {
+    if (report.status == StepStatus::kOk) report = {status, static_cast<std::int32_t>(i)};
+  };
   for (std::size_t i = 0; i < size(); ++i) {
     const Mat3<S>& F = state_.F[i];
     const S J = F.determinant();
     if (!(J > config_.min_jacobian && J < config_.max_jacobian)) {
-      if (report.status == StepStatus::kOk) {
-        report = {std::isfinite(J) ? StepStatus::kJacobianOutOfRange : StepStatus::kNonFinite,
-                  static_cast<std::int32_t>(i)};
-      }
+      raise(std::isfinite(J) ? StepStatus::kJacobianOutOfRange : StepStatus::kNonFinite, i);
       continue;  // keep the last good stress; the caller stops on the status
     }
     P_old_[i] = state_.P[i];
-    state_.P[i] = ElasticFirstPiola(material_.elastic_law, lame_, F);
+    if (material_.flow_law && dt > S(0)) {
+      const auto r = J2ReturnMapping(lame_, *material_.flow_law, F_old_[i], F,
+                                     state_.temperature[i], dt, state_.plastic[i]);
+      if (!r.converged) raise(StepStatus::kConstitutiveFailure, i);
+      state_.P[i] = r.P;
+      state_.plastic_work[i] += r.dissipation;
+      state_.heat_source[i] = material_.taylor_quinney * r.dissipation / dt;
+    } else if (material_.flow_law) {
+      PlasticPoint<S> frozen = state_.plastic[i];  // dt = 0: stress only
+      state_.P[i] = J2ReturnMapping(lame_, *material_.flow_law, F, F, state_.temperature[i],
+                                    S(1), frozen)
+                        .P;
+    } else {
+      state_.P[i] = ElasticFirstPiola(material_.elastic_law, lame_, F);
+    }
     // Stress work, trapezoidal in F: int P : dF.
     state_.work_density[i] += S(0.5) * (P_old_[i] + state_.P[i]).cwiseProduct(F - F_old_[i]).sum();
     q_[i] = model_.volume[i] * state_.P[i].template topLeftCorner<Dim, Dim>();
@@ -118,6 +136,20 @@ StepReport TlsphSolver<S, Dim>::UpdateStress() {
     }
   }
   return report;
+}
+
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ResetToReference(S kelvin) {
+  state_.time = S(0);
+  state_.steps = 0;
+  std::fill(state_.plastic.begin(), state_.plastic.end(), PlasticPoint<S>{});
+  std::fill(state_.heat_source.begin(), state_.heat_source.end(), S(0));
+  std::fill(state_.plastic_work.begin(), state_.plastic_work.end(), S(0));
+  std::fill(state_.F.begin(), state_.F.end(), Mat3<S>::Identity());
+  std::fill(state_.P.begin(), state_.P.end(), Mat3<S>::Zero());
+  SetUniformTemperature(kelvin);
+  SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
+                  [](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); });
 }
 
 // Hourglass control (Ganzenmueller, CMAME 286, 2015): the error of the pair vector against the
@@ -252,6 +284,13 @@ template <typename S, int Dim>
 S TlsphSolver<S, Dim>::WorkEnergy() const {
   S e = S(0);
   for (std::size_t i = 0; i < size(); ++i) e += model_.volume[i] * state_.work_density[i];
+  return e;
+}
+
+template <typename S, int Dim>
+S TlsphSolver<S, Dim>::PlasticWork() const {
+  S e = S(0);
+  for (std::size_t i = 0; i < size(); ++i) e += model_.volume[i] * state_.plastic_work[i];
   return e;
 }
 

@@ -16,12 +16,15 @@
 // Step() allocates nothing.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "solver/elastic.hpp"
+#include "solver/plasticity.hpp"
 #include "solver/reference_model.hpp"
 
 namespace forgetwin::solver {
@@ -31,7 +34,10 @@ struct Material {
   S density = S(2810);          // rho0 [kg/m^3]
   S youngs_modulus = S(70e9);   // E [Pa]
   S poisson_ratio = S(0.33);    // nu [-]
-  ElasticLaw elastic_law = ElasticLaw::kNeoHookean;
+  ElasticLaw elastic_law = ElasticLaw::kNeoHookean;  // used when flow_law is empty
+  // J2 thermo-viscoplasticity (solver/plasticity.hpp) when set; elastic otherwise.
+  std::optional<FlowLaw<S>> flow_law;
+  S taylor_quinney = S(0.9);  // beta [-]: fraction of plastic work that becomes heat
 };
 
 template <typename S>
@@ -77,6 +83,10 @@ struct State {
   std::vector<Mat3<S>> F;      // deformation gradient [-]
   std::vector<Mat3<S>> P;      // first Piola-Kirchhoff stress [Pa]
   std::vector<S> work_density;  // stress work per unit reference volume, int P:dF [J/m^3]
+  std::vector<PlasticPoint<S>> plastic;  // plastic state per particle
+  std::vector<S> temperature;   // [K]; the flow stress reads it, the thermal step writes it
+  std::vector<S> heat_source;   // plastic heating beta D / dt per reference volume [W/m^3]
+  std::vector<S> plastic_work;  // accumulated plastic work per reference volume [J/m^3]
 };
 
 // A functor that adds nothing: the default external force.
@@ -108,6 +118,14 @@ class TlsphSolver {
   int AddVelocityConstraint(VelocityConstraint<S, Dim> constraint);
   void SetConstraintVelocity(int index, const Vec<S, Dim>& velocity);
   void SetBodyAcceleration(const Vec<S, Dim>& g) { body_acceleration_ = g; }
+  // Temperatures [K] read by the flow stress; the thermal step (solver/thermal.hpp) writes them.
+  std::vector<S>& temperature() { return state_.temperature; }
+  void SetUniformTemperature(S kelvin) {
+    std::fill(state_.temperature.begin(), state_.temperature.end(), kelvin);
+  }
+  // Back to the reference configuration at rest, with a uniform temperature [K]: the next billet
+  // of a press. Allocates nothing.
+  void ResetToReference(S kelvin);
   // Sets positions x = X + u and velocities; recomputes F, P and f. Allocates nothing.
   template <typename Displacement, typename Velocity>
   void SetInitialState(Displacement&& u_of_X, Velocity&& v_of_X);
@@ -120,12 +138,13 @@ class TlsphSolver {
   S KineticEnergy() const;
   S StrainEnergy() const;  // sum V0 psi(F) of the elastic law [J]
   S WorkEnergy() const;    // sum V0 int P:dF [J]: internal energy for any material
+  S PlasticWork() const;   // sum V0 int D [J]: the dissipated part of WorkEnergy()
   Vec<S, Dim> LinearMomentum() const;
   Vec<S, 3> AngularMomentum() const;
 
  private:
   void ComputeDeformationGradient();
-  StepReport UpdateStress();
+  StepReport UpdateStress(S dt);
   void ComputeHourglassErrors();
   template <bool kHourglass, bool kViscosity, bool kImages>
   void ComputeInternalForces();
@@ -162,7 +181,7 @@ void TlsphSolver<S, Dim>::SetInitialState(Displacement&& u_of_X, Velocity&& v_of
     state_.v[i] = v_of_X(model_.position[i]);
   }
   ComputeDeformationGradient();
-  UpdateStress();
+  UpdateStress(S(0));
   std::fill(state_.work_density.begin(), state_.work_density.end(), S(0));
   ComputeForces();
 }
@@ -174,7 +193,7 @@ StepReport TlsphSolver<S, Dim>::Step(S dt, External&& external) {
   ApplyConstraints();
   Drift(dt);
   ComputeDeformationGradient();
-  const StepReport report = UpdateStress();
+  const StepReport report = UpdateStress(dt);
   ComputeForces();
   external(state_, state_.f);
   Kick(S(0.5) * dt);

@@ -8,3 +8,6 @@ forgetwin_add_test(NAME test_reference_model SOURCES reference_model_test.cpp LI
 
 # The total-Lagrangian solver: conservation, energy, oscillating plate, axisymmetry (issue 3).
 forgetwin_add_test(NAME test_tlsph SOURCES tlsph_test.cpp LIBS ft_solver LABELS verification)
+
+# J2 thermo-viscoplastic return mapping against the flow laws; adiabatic heating (issue 4).
+forgetwin_add_test(NAME test_plasticity SOURCES plasticity_test.cpp LIBS ft_solver LABELS verification)
