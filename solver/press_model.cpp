@@ -1,0 +1,183 @@
+#include "solver/press_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace forgetwin::solver {
+
+template <typename S, int Dim>
+ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet) {
+  if (billet.particles_across_radius < 2 || billet.particles_across_radius > 200) {
+    throw std::invalid_argument("billet: particles_across_radius = " +
+                                std::to_string(billet.particles_across_radius) +
+                                " is outside the expected range [2, 200]");
+  }
+  const S dx = billet.radius / S(billet.particles_across_radius);
+  if constexpr (Dim == 2) {
+    if (billet.model != BilletModel::kAxisymmetric) {
+      throw std::invalid_argument("billet: a 2-D press model must be axisymmetric");
+    }
+    return MakeAxisymmetricCylinder<S>(billet.radius, billet.height, dx);
+  } else {
+    if (billet.model == BilletModel::kAxisymmetric) {
+      throw std::invalid_argument("billet: a 3-D press model cannot be axisymmetric");
+    }
+    return MakeCylinder3D<S>(billet.radius, billet.height, dx,
+                             billet.model == BilletModel::kQuarter3D);
+  }
+}
+
+namespace {
+
+// Quasi-static mass scaling: the density factor that brings the dilatational wave speed down to
+// wave_speed_over_ram_speed x the largest ram speed (never below 1).
+template <typename S>
+SolverConfig<S> ScaledSolverConfig(const PressConfig<S>& c) {
+  SolverConfig<S> solver = c.solver;
+  if (c.wave_speed_over_ram_speed > S(0)) {
+    const auto lame = LameFromYoung(c.material.youngs_modulus, c.material.poisson_ratio);
+    const S wave_speed = std::sqrt(lame.p_wave() / c.material.density);
+    const S target = c.wave_speed_over_ram_speed * c.max_ram_speed;
+    solver.mass_scaling = std::max(S(1), (wave_speed / target) * (wave_speed / target));
+  }
+  return solver;
+}
+
+}  // namespace
+
+template <typename S, int Dim>
+PressModel<S, Dim>::PressModel(const PressConfig<S>& config)
+    : config_(config),
+      particles_(MakeBillet<S, Dim>(config.billet)),
+      solver_(particles_, config.material, ScaledSolverConfig(config)) {
+  if (!(config.max_ram_speed > S(0))) {
+    throw std::invalid_argument("press: max_ram_speed must be > 0 m/s, got " +
+                                std::to_string(double(config.max_ram_speed)));
+  }
+  if (!(config.dies.friction_coefficient >= S(0) && config.dies.friction_coefficient <= S(2))) {
+    throw std::invalid_argument("dies: friction_coefficient = " +
+                                std::to_string(double(config.dies.friction_coefficient)) +
+                                " is outside [0, 2]");
+  }
+  dt_ = solver_.StableTimeStep();
+  symmetry_factor_ = config.billet.model == BilletModel::kQuarter3D ? S(4) : S(1);
+  // Contact stiffness kappa E A_c / dx with A_c the particle's face on the die: dx^2 in 3-D,
+  // the ring 2 pi r dx in axisymmetry.
+  const S dx = particles_.spacing;
+  contact_stiffness_.resize(particles_.size());
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const S area = Dim == 2 ? S(2) * Pi<S>() * particles_.position[i][0] * dx : dx * dx;
+    contact_stiffness_[i] = config.dies.penalty_factor * config.material.youngs_modulus * area / dx;
+  }
+  Reset(config.initial_temperature);
+}
+
+template <typename S, int Dim>
+void PressModel<S, Dim>::Reset(S billet_temperature) {
+  solver_.ResetToReference(billet_temperature);
+  stroke_ = S(0);
+  die_velocity_ = S(0);
+  load_top_ = load_bottom_ = contact_radius_ = S(0);
+}
+
+// Penalty contact with the two flat dies. A particle touches a die when its face (half a spacing
+// from its centre) crosses the die plane; the normal force is the penetration times its contact
+// stiffness. Coulomb friction opposes the tangential velocity relative to the die, capped so that
+// it at most stops the particle's tangential motion within one step.
+template <typename S, int Dim>
+void PressModel<S, Dim>::AddContactForces(const State<S, Dim>& state,
+                                          std::vector<Vec<S, Dim>>& forces) {
+  constexpr int z = Dim - 1;
+  const S half = S(0.5) * particles_.spacing;
+  const S top = config_.billet.height - stroke_;
+  const S mu = config_.dies.friction_coefficient;
+  S load_top = S(0), load_bottom = S(0), contact_radius = S(0);
+  for (std::size_t i = 0; i < state.x.size(); ++i) {
+    const S zi = state.x[i][z];
+    const S pen_top = zi + half - top;
+    const S pen_bottom = half - zi;
+    S normal = S(0);  // compressive force magnitude on the particle [N]
+    if (pen_top > S(0)) {
+      normal = contact_stiffness_[i] * pen_top;
+      forces[i][z] -= normal;
+      load_top += normal;
+      Vec<S, Dim> xy = state.x[i];
+      xy[z] = S(0);
+      contact_radius = std::max(contact_radius, xy.norm());
+    } else if (pen_bottom > S(0)) {
+      normal = contact_stiffness_[i] * pen_bottom;
+      forces[i][z] += normal;
+      load_bottom += normal;
+    }
+    if (normal > S(0) && mu > S(0)) {
+      Vec<S, Dim> vt = state.v[i];
+      vt[z] = S(0);  // the dies do not move tangentially
+      const S speed = vt.norm();
+      if (speed > S(0)) {
+        const S stop = solver_.mass(i) / dt_;  // force that stops v_t in one step, per m/s
+        const S coefficient = std::min(mu * normal / speed, stop);
+        forces[i] -= coefficient * vt;
+      }
+    }
+  }
+  load_top_ = load_top;
+  load_bottom_ = load_bottom;
+  contact_radius_ = contact_radius;
+}
+
+template <typename S, int Dim>
+StepReport PressModel<S, Dim>::AdvanceTo(S t_end, S stroke_end) {
+  StepReport report;
+  const S t0 = solver_.state().time;
+  if (!(t_end > t0)) return report;
+  const S stroke0 = stroke_;
+  const auto steps = static_cast<std::int64_t>(std::ceil((t_end - t0) / dt_));
+  const S dt = (t_end - t0) / S(steps);
+  die_velocity_ = (stroke_end - stroke0) / (t_end - t0);
+  for (std::int64_t s = 1; s <= steps; ++s) {
+    stroke_ = stroke0 + (stroke_end - stroke0) * S(s) / S(steps);
+    report = solver_.Step(dt, [this](const State<S, Dim>& st, std::vector<Vec<S, Dim>>& f) {
+      AddContactForces(st, f);
+    });
+    if (report.status != StepStatus::kOk) break;
+  }
+  return report;
+}
+
+template <typename S, int Dim>
+PressOutputs<S> PressModel<S, Dim>::Outputs() const {
+  const auto& st = solver_.state();
+  const auto& m = solver_.model();
+  PressOutputs<S> out;
+  out.time = st.time;
+  out.stroke = stroke_;
+  out.load_top = load_top_ * symmetry_factor_;
+  out.load_bottom = load_bottom_ * symmetry_factor_;
+  out.kinetic_energy = solver_.KineticEnergy() * symmetry_factor_;
+  out.internal_energy = solver_.WorkEnergy() * symmetry_factor_;
+  out.plastic_work = solver_.PlasticWork() * symmetry_factor_;
+  S volume = S(0), strain = S(0), temperature = S(0);
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    volume += m.volume[i];
+    strain += m.volume[i] * st.plastic[i].plastic_strain;
+    temperature += m.volume[i] * st.temperature[i];
+    out.max_plastic_strain = std::max(out.max_plastic_strain, st.plastic[i].plastic_strain);
+  }
+  out.mean_plastic_strain = strain / volume;
+  out.mean_temperature = temperature / volume;
+  out.contact_radius = contact_radius_;
+  const S H0 = config_.billet.height, H = H0 - stroke_;
+  out.true_strain = std::log(H0 / H);
+  const S A0 = Pi<S>() * config_.billet.radius * config_.billet.radius;
+  out.true_stress = out.load_top / (A0 * H0 / H);
+  return out;
+}
+
+template class PressModel<float, 2>;
+template class PressModel<float, 3>;
+template class PressModel<double, 2>;
+template class PressModel<double, 3>;
+
+}  // namespace forgetwin::solver

@@ -1,0 +1,109 @@
+// The press model: a billet between two rigid flat dies (issue 5). The bottom die is fixed at
+// z = 0; the top die follows the ram-position history the caller supplies step by step (the twin
+// feeds measured positions). Contact is a penalty against every particle, so that surfaces that
+// fold onto a die are caught; friction is Coulomb, regularised so that it at most stops the
+// tangential motion in one step. The load is read from the contact forces.
+//
+// The billet axis is z (the last coordinate): axisymmetric (r, z), or 3-D (x, y, z).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "solver/tlsph.hpp"
+
+namespace forgetwin::solver {
+
+enum class BilletModel : std::uint8_t { kAxisymmetric, kFull3D, kQuarter3D };
+
+template <typename S>
+struct BilletConfig {
+  BilletModel model = BilletModel::kAxisymmetric;
+  S radius = S(12.7e-3);  // R0 [m]
+  S height = S(25.4e-3);  // H0 [m]
+  int particles_across_radius = 8;  // dx = R0 / n
+};
+
+template <typename S>
+struct DieConfig {
+  S friction_coefficient = S(0);  // Coulomb mu [-]
+  S penalty_factor = S(0.5);      // contact stiffness kappa E A_c / dx [-]
+};
+
+template <typename S>
+struct PressConfig {
+  BilletConfig<S> billet;
+  DieConfig<S> dies;
+  Material<S> material;
+  SolverConfig<S> solver;
+  S initial_temperature = S(673.15);  // billet [K]
+  // Quasi-static mass scaling: the density is scaled so that the dilatational wave speed is this
+  // many times the largest ram speed (0 = no scaling). See notes in README.
+  S wave_speed_over_ram_speed = S(200);
+  S max_ram_speed = S(2.54e-3);  // [m/s], sizes the mass scaling
+};
+
+// Outputs of one step (issue 5): all SI.
+template <typename S>
+struct PressOutputs {
+  S time = S(0);               // [s]
+  S stroke = S(0);             // top-die travel since the start [m]
+  S load_top = S(0);           // contact normal force on the top die, compressive positive [N]
+  S load_bottom = S(0);        // the same on the bottom die [N]
+  S kinetic_energy = S(0);     // [J]
+  S internal_energy = S(0);    // stress work [J]
+  S plastic_work = S(0);       // [J]
+  S mean_plastic_strain = S(0);  // volume-weighted [-]
+  S max_plastic_strain = S(0);   // [-]
+  S mean_temperature = S(0);     // volume-weighted [K]
+  S contact_radius = S(0);       // largest radius in contact with the top die [m]
+  S true_strain = S(0);          // ln(H0 / H) [-]
+  S true_stress = S(0);          // load / (A0 H0 / H) [Pa], uniform-deformation convention
+};
+
+template <typename S, int Dim>
+class PressModel {
+ public:
+  explicit PressModel(const PressConfig<S>& config);
+
+  const TlsphSolver<S, Dim>& solver() const { return solver_; }
+  TlsphSolver<S, Dim>& solver() { return solver_; }
+  const PressConfig<S>& config() const { return config_; }
+  const ReferenceParticles<S, Dim>& particles() const { return particles_; }
+  S time_step() const { return dt_; }
+  // Symmetry multiplier of the model's loads and volumes (4 for a quarter model, else 1).
+  S symmetry_factor() const { return symmetry_factor_; }
+
+  // Advances the model to press time t_end [s] with the top die moving linearly from its
+  // current stroke to `stroke_end` [m, downwards positive] over the interval. Allocation-free.
+  StepReport AdvanceTo(S t_end, S stroke_end);
+  // Starts the next billet from the reference state at a temperature [K]. Allocation-free.
+  void Reset(S billet_temperature);
+
+  PressOutputs<S> Outputs() const;
+
+ private:
+  void AddContactForces(const State<S, Dim>& state, std::vector<Vec<S, Dim>>& forces);
+
+  PressConfig<S> config_;
+  ReferenceParticles<S, Dim> particles_;
+  TlsphSolver<S, Dim> solver_;
+  S dt_ = S(0);
+  S symmetry_factor_ = S(1);
+  S stroke_ = S(0);
+  S die_velocity_ = S(0);  // top die, downwards positive [m/s]
+  S load_top_ = S(0), load_bottom_ = S(0);
+  S contact_radius_ = S(0);
+  std::vector<S> contact_stiffness_;  // per particle [N/m]
+};
+
+// The reference particles of a billet model (the bottom face on z = 0).
+template <typename S, int Dim>
+ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet);
+
+extern template class PressModel<float, 2>;
+extern template class PressModel<float, 3>;
+extern template class PressModel<double, 2>;
+extern template class PressModel<double, 3>;
+
+}  // namespace forgetwin::solver
