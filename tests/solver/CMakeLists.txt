@@ -11,3 +11,6 @@ forgetwin_add_test(NAME test_tlsph SOURCES tlsph_test.cpp LIBS ft_solver LABELS 
 
 # J2 thermo-viscoplastic return mapping against the flow laws; adiabatic heating (issue 4).
 forgetwin_add_test(NAME test_plasticity SOURCES plasticity_test.cpp LIBS ft_solver LABELS verification)
+
+# The press model: die loads, reset, allocation (issue 5).
+forgetwin_add_test(NAME test_press_model SOURCES press_model_test.cpp LIBS ft_solver LABELS verification)
