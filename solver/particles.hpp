@@ -26,6 +26,10 @@ struct ReferenceParticles {
   // Symmetry planes through the origin, one flag per coordinate: mirror[a] means the plane
   // X_a = 0 is a plane of symmetry (in axisymmetry mirror[0] is the axis r = 0).
   std::array<bool, Dim> mirror{};
+  // A second symmetry plane across the last coordinate at X_z = top_plane (the top die of a
+  // frictionless press: its images move with the die, see TlsphSolver::SetTopPlane).
+  bool top_mirror = false;
+  S top_plane = S(0);  // [m]
 
   std::size_t size() const { return position.size(); }
 
@@ -102,6 +106,16 @@ ReferenceParticles<S, 3> MakeCylinder3D(S radius, S height, S dx, bool quarter =
     }
   }
   if (quarter) p.mirror = {true, true, false};
+  // The lattice's staircase section differs from the circle by a few per cent at coarse
+  // resolution: scale the cells so that the body has the cylinder's volume (and so its mass and,
+  // under a uniform stress, its load).
+  S lattice_volume = S(0);
+  for (S v : p.volume) lattice_volume += v;
+  const S exact = Pi<S>() * radius * radius * height / (quarter ? S(4) : S(1));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.measure[i] *= exact / lattice_volume;
+    p.volume[i] *= exact / lattice_volume;
+  }
   return p;
 }
 

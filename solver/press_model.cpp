@@ -8,25 +8,31 @@
 namespace forgetwin::solver {
 
 template <typename S, int Dim>
-ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet) {
+ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet, DieContact contact) {
   if (billet.particles_across_radius < 2 || billet.particles_across_radius > 200) {
     throw std::invalid_argument("billet: particles_across_radius = " +
                                 std::to_string(billet.particles_across_radius) +
                                 " is outside the expected range [2, 200]");
   }
   const S dx = billet.radius / S(billet.particles_across_radius);
+  ReferenceParticles<S, Dim> p;
   if constexpr (Dim == 2) {
     if (billet.model != BilletModel::kAxisymmetric) {
       throw std::invalid_argument("billet: a 2-D press model must be axisymmetric");
     }
-    return MakeAxisymmetricCylinder<S>(billet.radius, billet.height, dx);
+    p = MakeAxisymmetricCylinder<S>(billet.radius, billet.height, dx);
   } else {
     if (billet.model == BilletModel::kAxisymmetric) {
       throw std::invalid_argument("billet: a 3-D press model cannot be axisymmetric");
     }
-    return MakeCylinder3D<S>(billet.radius, billet.height, dx,
-                             billet.model == BilletModel::kQuarter3D);
+    p = MakeCylinder3D<S>(billet.radius, billet.height, dx, billet.model == BilletModel::kQuarter3D);
   }
+  if (contact == DieContact::kSymmetryPlane) {
+    p.mirror[Dim - 1] = true;  // the bottom die face z = 0
+    p.top_mirror = true;       // the top die face z = H0
+    p.top_plane = billet.height;
+  }
+  return p;
 }
 
 namespace {
@@ -50,7 +56,7 @@ SolverConfig<S> ScaledSolverConfig(const PressConfig<S>& c) {
 template <typename S, int Dim>
 PressModel<S, Dim>::PressModel(const PressConfig<S>& config)
     : config_(config),
-      particles_(MakeBillet<S, Dim>(config.billet)),
+      particles_(MakeBillet<S, Dim>(config.billet, config.dies.contact)),
       solver_(particles_, config.material, ScaledSolverConfig(config)) {
   if (!(config.max_ram_speed > S(0))) {
     throw std::invalid_argument("press: max_ram_speed must be > 0 m/s, got " +
@@ -76,50 +82,77 @@ PressModel<S, Dim>::PressModel(const PressConfig<S>& config)
 
 template <typename S, int Dim>
 void PressModel<S, Dim>::Reset(S billet_temperature) {
+  solver_.SetTopPlane(config_.billet.height, S(0));
   solver_.ResetToReference(billet_temperature);
   stroke_ = S(0);
   die_velocity_ = S(0);
   load_top_ = load_bottom_ = contact_radius_ = S(0);
 }
 
-// Penalty contact with the two flat dies. A particle touches a die when its face (half a spacing
-// from its centre) crosses the die plane; the normal force is the penetration times its contact
-// stiffness. Coulomb friction opposes the tangential velocity relative to the die, capped so that
-// it at most stops the particle's tangential motion within one step.
+// Coulomb friction opposing the tangential velocity relative to the die (the dies do not move
+// tangentially), capped so that it at most stops the particle's tangential motion in one step.
+template <typename S, int Dim>
+void PressModel<S, Dim>::AddFriction(std::size_t i, S normal, const State<S, Dim>& state,
+                                     std::vector<Vec<S, Dim>>& forces) const {
+  const S mu = config_.dies.friction_coefficient;
+  if (!(normal > S(0)) || mu == S(0)) return;
+  Vec<S, Dim> vt = state.v[i];
+  vt[Dim - 1] = S(0);
+  const S speed = vt.norm();
+  if (speed == S(0)) return;
+  const S stop = solver_.mass(i) / dt_;  // force that stops v_t in one step, per m/s
+  forces[i] -= std::min(mu * normal / speed, stop) * vt;
+}
+
+// Contact with the two flat dies. Symmetry-plane contact: the image forces give each particle's
+// normal force (already in the internal forces) and friction is added. The image forces spread
+// the die pressure over the first layers of particles, some of them negative; friction acts on
+// the positive ones, scaled so that its capacity is mu times the die load. Penalty contact: a
+// particle touches a die when its face (half a spacing from its centre) crosses the die plane;
+// the normal force is the penetration times its contact stiffness.
 template <typename S, int Dim>
 void PressModel<S, Dim>::AddContactForces(const State<S, Dim>& state,
                                           std::vector<Vec<S, Dim>>& forces) {
   constexpr int z = Dim - 1;
   const S half = S(0.5) * particles_.spacing;
   const S top = config_.billet.height - stroke_;
-  const S mu = config_.dies.friction_coefficient;
-  S load_top = S(0), load_bottom = S(0), contact_radius = S(0);
-  for (std::size_t i = 0; i < state.x.size(); ++i) {
-    const S zi = state.x[i][z];
-    const S pen_top = zi + half - top;
-    const S pen_bottom = half - zi;
-    S normal = S(0);  // compressive force magnitude on the particle [N]
-    if (pen_top > S(0)) {
-      normal = contact_stiffness_[i] * pen_top;
-      forces[i][z] -= normal;
-      load_top += normal;
-      Vec<S, Dim> xy = state.x[i];
-      xy[z] = S(0);
-      contact_radius = std::max(contact_radius, xy.norm());
-    } else if (pen_bottom > S(0)) {
-      normal = contact_stiffness_[i] * pen_bottom;
-      forces[i][z] += normal;
-      load_bottom += normal;
+  const bool planes = config_.dies.contact == DieContact::kSymmetryPlane;
+  auto normals = [&](std::size_t i, S& n_top, S& n_bottom) {
+    if (planes) {
+      n_top = solver_.TopPlaneForce(i);
+      n_bottom = solver_.BottomPlaneForce(i);
+      return;
     }
-    if (normal > S(0) && mu > S(0)) {
-      Vec<S, Dim> vt = state.v[i];
-      vt[z] = S(0);  // the dies do not move tangentially
-      const S speed = vt.norm();
-      if (speed > S(0)) {
-        const S stop = solver_.mass(i) / dt_;  // force that stops v_t in one step, per m/s
-        const S coefficient = std::min(mu * normal / speed, stop);
-        forces[i] -= coefficient * vt;
-      }
+    const S pen_top = state.x[i][z] + half - top;
+    const S pen_bottom = half - state.x[i][z];
+    n_top = pen_top > S(0) ? contact_stiffness_[i] * pen_top : S(0);
+    n_bottom = pen_bottom > S(0) ? contact_stiffness_[i] * pen_bottom : S(0);
+  };
+  S load_top = S(0), load_bottom = S(0), positive_top = S(0), positive_bottom = S(0);
+  S contact_radius = S(0);
+  for (std::size_t i = 0; i < state.x.size(); ++i) {
+    S n_top, n_bottom;
+    normals(i, n_top, n_bottom);
+    load_top += n_top;
+    load_bottom += n_bottom;
+    positive_top += std::max(n_top, S(0));
+    positive_bottom += std::max(n_bottom, S(0));
+    if (!planes) forces[i][z] += n_bottom - n_top;
+    if (n_top > S(0) && state.x[i][z] > top - particles_.spacing) {
+      Vec<S, Dim> radial = state.x[i];
+      radial[z] = S(0);
+      contact_radius = std::max(contact_radius, radial.norm());
+    }
+  }
+  if (config_.dies.friction_coefficient > S(0)) {
+    const S scale_top = positive_top > S(0) ? std::max(load_top, S(0)) / positive_top : S(0);
+    const S scale_bottom =
+        positive_bottom > S(0) ? std::max(load_bottom, S(0)) / positive_bottom : S(0);
+    for (std::size_t i = 0; i < state.x.size(); ++i) {
+      S n_top, n_bottom;
+      normals(i, n_top, n_bottom);
+      AddFriction(i, scale_top * n_top, state, forces);
+      AddFriction(i, scale_bottom * n_bottom, state, forces);
     }
   }
   load_top_ = load_top;
@@ -138,6 +171,7 @@ StepReport PressModel<S, Dim>::AdvanceTo(S t_end, S stroke_end) {
   die_velocity_ = (stroke_end - stroke0) / (t_end - t0);
   for (std::int64_t s = 1; s <= steps; ++s) {
     stroke_ = stroke0 + (stroke_end - stroke0) * S(s) / S(steps);
+    solver_.SetTopPlane(config_.billet.height - stroke_, -die_velocity_);
     report = solver_.Step(dt, [this](const State<S, Dim>& st, std::vector<Vec<S, Dim>>& f) {
       AddContactForces(st, f);
     });

@@ -24,8 +24,18 @@ struct BilletConfig {
   int particles_across_radius = 8;  // dx = R0 / n
 };
 
+enum class DieContact : std::uint8_t {
+  // The flat dies are symmetry planes of the billet (mirror images across each die face, the
+  // top one moving with the ram): exact for full-face contact, and the load is the derivative of
+  // the internal energy with respect to the die position. Friction acts on top of it.
+  kSymmetryPlane,
+  // A penalty against every particle: catches surfaces that fold onto a die (lateral test).
+  kPenalty,
+};
+
 template <typename S>
 struct DieConfig {
+  DieContact contact = DieContact::kSymmetryPlane;
   S friction_coefficient = S(0);  // Coulomb mu [-]
   S penalty_factor = S(0.5);      // contact stiffness kappa E A_c / dx [-]
 };
@@ -39,7 +49,7 @@ struct PressConfig {
   S initial_temperature = S(673.15);  // billet [K]
   // Quasi-static mass scaling: the density is scaled so that the dilatational wave speed is this
   // many times the largest ram speed (0 = no scaling). See notes in README.
-  S wave_speed_over_ram_speed = S(200);
+  S wave_speed_over_ram_speed = S(1000);
   S max_ram_speed = S(2.54e-3);  // [m/s], sizes the mass scaling
 };
 
@@ -84,6 +94,8 @@ class PressModel {
 
  private:
   void AddContactForces(const State<S, Dim>& state, std::vector<Vec<S, Dim>>& forces);
+  void AddFriction(std::size_t i, S normal, const State<S, Dim>& state,
+                   std::vector<Vec<S, Dim>>& forces) const;
 
   PressConfig<S> config_;
   ReferenceParticles<S, Dim> particles_;
@@ -97,9 +109,10 @@ class PressModel {
   std::vector<S> contact_stiffness_;  // per particle [N/m]
 };
 
-// The reference particles of a billet model (the bottom face on z = 0).
+// The reference particles of a billet model (the bottom face on z = 0); with symmetry-plane
+// contact the die faces z = 0 and z = H0 are mirror planes.
 template <typename S, int Dim>
-ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet);
+ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet, DieContact contact);
 
 extern template class PressModel<float, 2>;
 extern template class PressModel<float, 3>;

@@ -83,7 +83,7 @@ class CellList {
 
 struct RawPair {
   int j;
-  int image;  // bit a set: coordinate a is mirrored
+  int image;  // bit a < Dim set: coordinate a mirrored about 0; bit Dim: z about the top plane
   bool operator<(const RawPair& o) const { return j != o.j ? j < o.j : image < o.image; }
 };
 
@@ -91,7 +91,24 @@ template <typename S, int Dim>
 Vec<S, Dim> SignOf(int image) {
   Vec<S, Dim> s;
   for (int a = 0; a < Dim; ++a) s[a] = (image >> a) & 1 ? S(-1) : S(1);
+  if ((image >> Dim) & 1) s[Dim - 1] = S(-1);
   return s;
+}
+
+// The image of a point: sign .* x, plus 2 z_top along z for images across the top plane.
+template <typename S, int Dim>
+Vec<S, Dim> OffsetUnitOf(int image) {
+  Vec<S, Dim> o = Vec<S, Dim>::Zero();
+  if ((image >> Dim) & 1) o[Dim - 1] = S(2);
+  return o;
+}
+
+// Image kinds that exist: any subset of the planes through the origin, and the top plane but
+// never together with the bottom plane of the same coordinate.
+bool ImageAllowed(int image, int mirror_mask, bool top_mirror, int dim) {
+  const int top_bit = 1 << dim, z_bit = 1 << (dim - 1);
+  if ((image & top_bit) != 0 && (!top_mirror || (image & z_bit) != 0)) return false;
+  return (image & ~(mirror_mask | top_bit)) == 0;
 }
 
 // Robust inverse of the symmetric correction matrix M (Eq. 13): eigenvalues below 1e-6 of the
@@ -143,10 +160,12 @@ ReferenceModel<S, Dim> BuildReferenceModel(const ReferenceParticles<S, Dim>& par
   std::vector<std::vector<RawPair>> raw(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec<S, Dim>& xi = particles.position[i];
-    for (int image = 0; image < (1 << Dim); ++image) {
-      if ((image & ~mirror_mask) != 0) continue;
+    for (int image = 0; image < (2 << Dim); ++image) {
+      if (!ImageAllowed(image, mirror_mask, particles.top_mirror, Dim)) continue;
       const Vec<S, Dim> sign = SignOf<S, Dim>(image);
-      const Vec<S, Dim> y = sign.cwiseProduct(xi);  // |sign.*X_j - X_i| = |X_j - sign.*X_i|
+      // |image(X_j) - X_i| = |X_j - image(X_i)| for a reflection.
+      const Vec<S, Dim> y =
+          sign.cwiseProduct(xi) + particles.top_plane * OffsetUnitOf<S, Dim>(image);
       cells.ForEachNear(y, [&](int j) {
         if (image == 0 && j == static_cast<int>(i)) return;
         if ((particles.position[static_cast<std::size_t>(j)] - y).norm() < support) {
@@ -167,6 +186,7 @@ ReferenceModel<S, Dim> BuildReferenceModel(const ReferenceParticles<S, Dim>& par
   const std::size_t np = m.pair_begin[n];
   m.pair_j.resize(np);
   m.pair_sign.resize(np);
+  m.pair_offset_unit.resize(np);
   m.pair_dX.resize(np);
   m.pair_g.resize(np);
   m.pair_g_rev.resize(np);
@@ -174,6 +194,8 @@ ReferenceModel<S, Dim> BuildReferenceModel(const ReferenceParticles<S, Dim>& par
   m.pair_hourglass_weight.resize(np);
   m.pair_viscosity_weight.resize(np);
   m.gradient_sum.assign(n, Vec<S, Dim>::Zero());
+  m.bottom_image_gradient_sum.assign(n, Vec<S, Dim>::Zero());
+  m.top_image_gradient_sum.assign(n, Vec<S, Dim>::Zero());
   for (std::size_t i = 0; i < n; ++i) {
     Mat<S, Dim> correction = Mat<S, Dim>::Zero();
     for (std::size_t q = 0; q < raw[i].size(); ++q) {
@@ -181,8 +203,10 @@ ReferenceModel<S, Dim> BuildReferenceModel(const ReferenceParticles<S, Dim>& par
       const auto j = static_cast<std::size_t>(raw[i][q].j);
       m.pair_j[p] = raw[i][q].j;
       m.pair_sign[p] = SignOf<S, Dim>(raw[i][q].image);
+      m.pair_offset_unit[p] = OffsetUnitOf<S, Dim>(raw[i][q].image);
       m.has_images = m.has_images || raw[i][q].image != 0;
-      m.pair_dX[p] = m.pair_sign[p].cwiseProduct(particles.position[j]) - particles.position[i];
+      m.pair_dX[p] = m.pair_sign[p].cwiseProduct(particles.position[j]) +
+                     particles.top_plane * m.pair_offset_unit[p] - particles.position[i];
       const S r = m.pair_dX[p].norm();
       const S dw = -KernelDwDr<S, Dim>(kernel.type, r, h);
       m.pair_g[p] = (particles.measure[j] * dw / r) * m.pair_dX[p];
@@ -205,6 +229,9 @@ ReferenceModel<S, Dim> BuildReferenceModel(const ReferenceParticles<S, Dim>& par
     for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
       m.pair_g[p] = inverse * m.pair_g[p];
       m.gradient_sum[i] += m.pair_g[p];
+      const int image = raw[i][p - m.pair_begin[i]].image;
+      if ((image >> Dim) & 1) m.top_image_gradient_sum[i] += m.pair_g[p];
+      if ((image >> (Dim - 1)) & 1) m.bottom_image_gradient_sum[i] += m.pair_g[p];
     }
   }
 

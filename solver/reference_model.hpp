@@ -36,11 +36,17 @@ struct ReferenceModel {
   std::vector<S> measure;             // cell area [m^2] (2-D) or volume [m^3] (3-D)
   std::vector<S> volume;              // V0 [m^3]
   std::vector<Vec<S, Dim>> gradient_sum;  // s_i = sum_p g_p [1/m], used by the force (Eq. 20)
+  // Sums of g_p over the pairs imaged across the bottom plane z = 0 and the top plane: the
+  // derivative of the energy with respect to each plane's position, i.e. the die loads.
+  std::vector<Vec<S, Dim>> bottom_image_gradient_sum;  // [1/m]
+  std::vector<Vec<S, Dim>> top_image_gradient_sum;     // [1/m]
   std::vector<std::uint32_t> pair_begin;  // CSR offsets, size n + 1
 
   // Per pair p = (i, j, sign), ordered by i, then j, then image.
   std::vector<std::int32_t> pair_j;
   std::vector<Vec<S, Dim>> pair_sign;   // +1 / -1 per coordinate: the image of j is sign .* x_j
+  // Images across the top plane add offset_unit * z_top(t): offset_unit = 2 e_z, else 0.
+  std::vector<Vec<S, Dim>> pair_offset_unit;
   std::vector<Vec<S, Dim>> pair_dX;     // X_ij = sign .* X_j - X_i [m]
   std::vector<Vec<S, Dim>> pair_g;      // corrected gradient g_ij = B_i grad W_ij m_j [1/m]
   std::vector<Vec<S, Dim>> pair_g_rev;  // g of the reverse pair (j, i, sign), for the gather form

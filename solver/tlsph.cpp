@@ -35,6 +35,7 @@ TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
     throw std::invalid_argument("solver: cfl must be in (0, 1], got " +
                                 std::to_string(double(config.cfl)));
   }
+  top_plane_ = particles.top_plane;
   density_scaled_ = material.density * config.mass_scaling;
   wave_speed_ = std::sqrt(lame_.p_wave() / density_scaled_);
   const std::size_t n = model_.size();
@@ -86,7 +87,8 @@ void TlsphSolver<S, Dim>::ComputeDeformationGradient() {
     Mat<S, Dim> f = Mat<S, Dim>::Zero();
     for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
       const auto j = static_cast<std::size_t>(m.pair_j[p]);
-      const Vec<S, Dim> xij = m.pair_sign[p].cwiseProduct(state_.x[j]) - xi;
+      const Vec<S, Dim> xij =
+          m.pair_sign[p].cwiseProduct(state_.x[j]) + top_plane_ * m.pair_offset_unit[p] - xi;
       f.noalias() += xij * m.pair_g[p].transpose();
     }
     F_old_[i] = state_.F[i];
@@ -164,7 +166,8 @@ void TlsphSolver<S, Dim>::ComputeHourglassErrors() {
     const Mat<S, Dim> Fi = state_.F[i].template topLeftCorner<Dim, Dim>();
     for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
       const auto j = static_cast<std::size_t>(m.pair_j[p]);
-      const Vec<S, Dim> xij = m.pair_sign[p].cwiseProduct(state_.x[j]) - xi;
+      const Vec<S, Dim> xij =
+          m.pair_sign[p].cwiseProduct(state_.x[j]) + top_plane_ * m.pair_offset_unit[p] - xi;
       pair_error_[p] = (Fi * m.pair_dX[p] - xij).dot(xij) / xij.squaredNorm();
     }
   }
@@ -195,7 +198,9 @@ void TlsphSolver<S, Dim>::ComputeInternalForces() {
       }
       if constexpr (kHourglass || kViscosity) {
         Vec<S, Dim> xij = state_.x[j];
-        if constexpr (kImages) xij = m.pair_sign[p].cwiseProduct(xij);
+        if constexpr (kImages) {
+          xij = m.pair_sign[p].cwiseProduct(xij) + top_plane_ * m.pair_offset_unit[p];
+        }
         xij -= xi;
         S pair_force = S(0);  // along x_ij, divided by |x_ij| [N/m]
         if constexpr (kHourglass) {
@@ -204,7 +209,9 @@ void TlsphSolver<S, Dim>::ComputeInternalForces() {
         }
         if constexpr (kViscosity) {
           Vec<S, Dim> vij = state_.v[j];
-          if constexpr (kImages) vij = m.pair_sign[p].cwiseProduct(vij);
+          if constexpr (kImages) {
+            vij = m.pair_sign[p].cwiseProduct(vij) + top_plane_velocity_ * m.pair_offset_unit[p];
+          }
           const S vdotx = (vij - vi).dot(xij);
           if (vdotx < S(0)) {
             const S r2 = xij.squaredNorm();

@@ -118,6 +118,21 @@ class TlsphSolver {
   int AddVelocityConstraint(VelocityConstraint<S, Dim> constraint);
   void SetConstraintVelocity(int index, const Vec<S, Dim>& velocity);
   void SetBodyAcceleration(const Vec<S, Dim>& g) { body_acceleration_ = g; }
+  // Position [m] and velocity [m/s] of the top symmetry plane (ReferenceParticles::top_mirror):
+  // the images across it follow it, so it acts as a frictionless rigid die.
+  void SetTopPlane(S z, S velocity) {
+    top_plane_ = z;
+    top_plane_velocity_ = velocity;
+  }
+  // Normal force that the images across the bottom plane z = 0 and the top plane exert on
+  // particle i [N, compressive positive]: the derivative of the internal energy with respect to
+  // each plane's position, particle by particle. Their sums are the die loads.
+  S BottomPlaneForce(std::size_t i) const {
+    return S(2) * (q_[i] * model_.bottom_image_gradient_sum[i])[Dim - 1];
+  }
+  S TopPlaneForce(std::size_t i) const {
+    return S(-2) * (q_[i] * model_.top_image_gradient_sum[i])[Dim - 1];
+  }
   // Temperatures [K] read by the flow stress; the thermal step (solver/thermal.hpp) writes them.
   std::vector<S>& temperature() { return state_.temperature; }
   void SetUniformTemperature(S kelvin) {
@@ -160,6 +175,7 @@ class TlsphSolver {
   S wave_speed_ = S(0);
   S density_scaled_ = S(0);
   Vec<S, Dim> body_acceleration_ = Vec<S, Dim>::Zero();
+  S top_plane_ = S(0), top_plane_velocity_ = S(0);
   std::vector<S> mass_;
   std::vector<VelocityConstraint<S, Dim>> constraints_;
   State<S, Dim> state_;

@@ -6,6 +6,8 @@ target_link_libraries(ft_heap_guard PUBLIC forgetwin_strict GTest::gtest)
 
 # forgetwin_add_test(NAME n SOURCES s... [LIBS l...] [LABELS unit|verification|integration|long]
 #                    [TIMEOUT seconds])
+# Test suites whose name ends in "Long" (e.g. PressModelLong) get the label `long` instead: the
+# fine resolutions and big cases that CI leaves out (ctest -L long runs them).
 function(forgetwin_add_test)
   cmake_parse_arguments(ARG "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
@@ -20,7 +22,12 @@ function(forgetwin_add_test)
     set(ARG_TIMEOUT 600)
   endif()
   gtest_discover_tests(${ARG_NAME}
+    TEST_FILTER "-*Long.*"
     PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${ARG_NAME}
+    TEST_FILTER "*Long.*"
+    PROPERTIES LABELS long TIMEOUT 3600
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <vector>
 
 #include "tests/support/heap_guard.hpp"
 
@@ -65,6 +68,109 @@ TEST(PressModel, RejectsAnOutOfRangeFrictionCoefficientNamingIt) {
     EXPECT_NE(std::string(e.what()).find("friction_coefficient = -0.1"), std::string::npos)
         << e.what();
   }
+}
+
+
+// Frictionless homogeneous upsetting of an elastic-perfectly-plastic cylinder (sigma_y = 50 MPa)
+// between symmetry-plane dies: the load is sigma_y A0 H0 / H. Returns the relative load errors
+// at 10, 30 and 50 % height reduction.
+template <int Dim>
+std::vector<double> UpsettingLoadErrors(PressConfig<double> config) {
+  PressModel<double, Dim> press(config);
+  const double A0 = M_PI * config.billet.radius * config.billet.radius;
+  std::vector<double> errors;
+  for (double reduction : {0.1, 0.3, 0.5}) {
+    EXPECT_EQ(press.AdvanceTo(reduction * kHeight / kRamSpeed, reduction * kHeight).status,
+              StepStatus::kOk);
+    const double expected = 50e6 * A0 / (1 - reduction);
+    errors.push_back(press.Outputs().load_top / expected - 1);
+  }
+  return errors;
+}
+
+TEST(PressModel, FrictionlessUpsettingLoadWithinOnePercentAxisymmetric) {
+  for (double e : UpsettingLoadErrors<2>(PerfectlyPlasticBillet(8))) EXPECT_LT(std::abs(e), 1e-2);
+}
+
+TEST(PressModel, FrictionlessUpsettingLoadWithinOnePercentQuarter3D) {
+  auto config = PerfectlyPlasticBillet(4);
+  config.billet.model = BilletModel::kQuarter3D;
+  config.solver.kernel.h_over_dx = 1.05;
+  for (double e : UpsettingLoadErrors<3>(config)) EXPECT_LT(std::abs(e), 1e-2);
+}
+
+TEST(PressModelLong, FrictionlessUpsettingLoadWithinOnePercentFull3D) {
+  auto config = PerfectlyPlasticBillet(5);
+  config.billet.model = BilletModel::kFull3D;
+  config.solver.kernel.h_over_dx = 1.05;
+  for (double e : UpsettingLoadErrors<3>(config)) EXPECT_LT(std::abs(e), 1e-2);
+}
+
+// The seed's Table 1 Johnson-Cook at 400 C, isothermal, with the test's rising strain rate v/H:
+// the load against the uniform-deformation load sigma(ln(H0/H), v/H, T) A0 H0/H, within 2 %.
+PressConfig<double> SeedAxialTest(int particles_across_radius) {
+  PressConfig<double> c;
+  c.billet.particles_across_radius = particles_across_radius;
+  c.material.flow_law = SeedTable1JohnsonCook<double>();
+  c.initial_temperature = 673.15;
+  return c;
+}
+
+TEST(PressModel, TableOneJohnsonCookFollowsTheUniformDeformationLoad) {
+  PressModel<double, 2> press(SeedAxialTest(8));
+  const double A0 = M_PI * 12.7e-3 * 12.7e-3;
+  const auto law = SeedTable1JohnsonCook<double>();
+  for (double reduction : {0.1, 0.3, 0.5}) {
+    press.AdvanceTo(reduction * kHeight / kRamSpeed, reduction * kHeight);
+    const double H = kHeight * (1 - reduction);
+    const double expected =
+        FlowStress(law, std::log(kHeight / H), kRamSpeed / H, 673.15) * A0 * kHeight / H;
+    std::printf("Table 1 at %.0f %% reduction: load %.3f kN, uniform deformation %.3f kN\n",
+                100 * reduction, press.Outputs().load_top / 1e3, expected / 1e3);
+    EXPECT_NEAR(press.Outputs().load_top / expected, 1.0, 2e-2) << reduction;
+  }
+}
+
+TEST(PressModel, MassScalingChangesTheLoadByLessThanOnePercentAgainstTenTimesLess) {
+  // Default scaling (wave speed 1000 x ram speed) against ten times less mass scaling (wave
+  // speed sqrt(10) x higher): load at 50 % within 1 %.
+  auto load_at_half = [](double ratio) {
+    auto config = SeedAxialTest(6);
+    config.wave_speed_over_ram_speed = ratio;
+    PressModel<double, 2> press(config);
+    press.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight);
+    return press.Outputs().load_top;
+  };
+  const double chosen = PressConfig<double>{}.wave_speed_over_ram_speed;
+  const double scaled = load_at_half(chosen), less = load_at_half(chosen * std::sqrt(10.0));
+  std::printf("load at 50 %%: %.4f kN (chosen scaling), %.4f kN (ten times less)\n", scaled / 1e3,
+              less / 1e3);
+  EXPECT_NEAR(scaled / less, 1.0, 1e-2);
+}
+
+TEST(PressModel, AxisymmetricAndQuarter3DAgreeWithinTwoPercentAtHalfHeight) {
+  PressModel<double, 2> axi(SeedAxialTest(5));
+  axi.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight);
+  auto config = SeedAxialTest(5);
+  config.billet.model = BilletModel::kQuarter3D;
+  config.solver.kernel.h_over_dx = 1.05;
+  PressModel<double, 3> quarter(config);
+  quarter.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight);
+  EXPECT_NEAR(quarter.Outputs().load_top / axi.Outputs().load_top, 1.0, 2e-2);
+}
+
+TEST(PressModelLong, LoadConvergesWithResolutionAxisymmetric) {
+  // 4, 6, 8 and 12 particles across the radius: the load at 50 % converges; the coarsest within
+  // 2 % of the finest is the twin's default resolution.
+  std::vector<double> loads;
+  for (int n : {4, 6, 8, 12}) {
+    PressModel<double, 2> press(SeedAxialTest(n));
+    press.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight);
+    loads.push_back(press.Outputs().load_top);
+    std::printf("n = %2d: load at 50 %% %.4f kN\n", n, loads.back() / 1e3);
+  }
+  EXPECT_LT(std::abs(loads[2] - loads[3]), std::abs(loads[0] - loads[3]) + 1e-9);
+  EXPECT_NEAR(loads[2] / loads[3], 1.0, 2e-2);  // the default, 8 across, within 2 % of 12
 }
 
 }  // namespace
