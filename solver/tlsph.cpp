@@ -78,24 +78,24 @@ void TlsphSolver<S, Dim>::SetConstraintVelocity(int index, const Vec<S, Dim>& ve
 }
 
 // Eq. (12): F_i = I + sum_p (u_j - u_i) (x) g_p = sum_p x_ij (x) g_p, because the corrected
-// gradients satisfy sum_p X_ij (x) g_p = I (Eq. 13).
+// gradients satisfy sum_p X_ij (x) g_p = I (Eq. 13). With hourglass control on, the pair errors
+// of the same particle follow while its pairs are still in cache.
 template <typename S, int Dim>
 void TlsphSolver<S, Dim>::ComputeDeformationGradient() {
   const auto& m = model_;
+  const bool hourglass = config_.hourglass_coefficient != S(0);
   for (std::size_t i = 0; i < size(); ++i) {
     const Vec<S, Dim> xi = state_.x[i];
     Mat<S, Dim> f = Mat<S, Dim>::Zero();
     for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
-      const auto j = static_cast<std::size_t>(m.pair_j[p]);
-      const Vec<S, Dim> xij =
-          m.pair_sign[p].cwiseProduct(state_.x[j]) + top_plane_ * m.pair_offset_unit[p] - xi;
-      f.noalias() += xij * m.pair_g[p].transpose();
+      f.noalias() += PairVector(p, xi) * m.pair_g[p].transpose();
     }
     F_old_[i] = state_.F[i];
     Mat3<S>& F = state_.F[i];
     F.setIdentity();
     F.template topLeftCorner<Dim, Dim>() = f;
     if (m.geometry == Geometry::kAxisymmetric) F(2, 2) = xi[0] / m.position[i][0];  // F_tt = r/R
+    if (hourglass) ComputeHourglassErrors(i, f);
   }
 }
 
@@ -159,17 +159,20 @@ void TlsphSolver<S, Dim>::ResetToReference(S kelvin) {
 // d_ij = (F_i X_ij - x_ij) . x_ij / |x_ij|^2 [-]. Computed once per pair here so that the force
 // loop needs only d of the reverse pair, not the neighbour's F.
 template <typename S, int Dim>
-void TlsphSolver<S, Dim>::ComputeHourglassErrors() {
+void TlsphSolver<S, Dim>::ComputeHourglassErrors(std::size_t i, const Mat<S, Dim> Fi) {
+  // F_i by value and raw pointers held in locals: the store to pair_error could alias them, and
+  // the compiler would reload them on every pair.
   const auto& m = model_;
-  for (std::size_t i = 0; i < size(); ++i) {
-    const Vec<S, Dim> xi = state_.x[i];
-    const Mat<S, Dim> Fi = state_.F[i].template topLeftCorner<Dim, Dim>();
-    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
-      const auto j = static_cast<std::size_t>(m.pair_j[p]);
-      const Vec<S, Dim> xij =
-          m.pair_sign[p].cwiseProduct(state_.x[j]) + top_plane_ * m.pair_offset_unit[p] - xi;
-      pair_error_[p] = (Fi * m.pair_dX[p] - xij).dot(xij) / xij.squaredNorm();
-    }
+  const Vec<S, Dim>* const x = state_.x.data();
+  const Vec<S, Dim>* const dX = m.pair_dX.data();
+  const std::int32_t* const pair_j = m.pair_j.data();
+  S* const error = pair_error_.data();
+  const Vec<S, Dim> xi = x[i];
+  const bool images = m.has_images;
+  for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
+    const Vec<S, Dim> xij = images ? PairVector(p, xi) : Vec<S, Dim>(x[pair_j[p]] - xi);
+    const Vec<S, Dim> e = Fi * dX[p] - xij;
+    error[p] = e.dot(xij) / xij.squaredNorm();
   }
 }
 
@@ -233,7 +236,6 @@ template <typename S, int Dim>
 void TlsphSolver<S, Dim>::ComputeForces() {
   const bool hourglass = config_.hourglass_coefficient != S(0);
   const bool viscosity = config_.viscosity_linear != S(0) || config_.viscosity_quadratic != S(0);
-  if (hourglass) ComputeHourglassErrors();
   // Dispatch once per step to the loop specialised for this configuration.
   const int key = (hourglass ? 4 : 0) + (viscosity ? 2 : 0) + (model_.has_images ? 1 : 0);
   switch (key) {

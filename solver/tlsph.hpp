@@ -160,7 +160,14 @@ class TlsphSolver {
  private:
   void ComputeDeformationGradient();
   StepReport UpdateStress(S dt);
-  void ComputeHourglassErrors();
+  void ComputeHourglassErrors(std::size_t i, const Mat<S, Dim> Fi);
+  // x_ij = image(x_j) - x_i of pair p [m].
+  Vec<S, Dim> PairVector(std::uint32_t p, const Vec<S, Dim>& xi) const {
+    const auto j = static_cast<std::size_t>(model_.pair_j[p]);
+    if (!model_.has_images) return state_.x[j] - xi;
+    return model_.pair_sign[p].cwiseProduct(state_.x[j]) + top_plane_ * model_.pair_offset_unit[p] -
+           xi;
+  }
   template <bool kHourglass, bool kViscosity, bool kImages>
   void ComputeInternalForces();
   void ComputeForces();
