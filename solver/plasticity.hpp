@@ -66,7 +66,11 @@ ReturnMappingResult<S> J2ReturnMapping(const LameConstants<S>& elastic, const Fl
     // 3. Return: g(dgamma) = |s_trial| - 2 mu_bar dgamma - sqrt(2/3) sigma_y(eps_p + sqrt(2/3)
     //    dgamma, sqrt(2/3) dgamma / dt, T) = 0, g(0) > 0 and g(hi) < 0.
     S lo = S(0), hi = s_norm / (S(2) * mu_bar);
-    S dgamma = (s_norm - root23 * yield0) / (S(2) * mu_bar);  // rate-independent guess
+    // Warm start from the last step's plastic rate (steady flow converges in one or two
+    // iterations); the rate-independent return otherwise.
+    S dgamma = point.plastic_rate > S(0) ? point.plastic_rate * dt / root23
+                                         : (s_norm - root23 * yield0) / (S(2) * mu_bar);
+    if (!(dgamma > lo && dgamma < hi)) dgamma = S(0.5) * (lo + hi);
     S yield = yield0;
     result.converged = false;
     for (int it = 1; it <= max_iterations; ++it) {

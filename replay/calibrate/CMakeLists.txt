@@ -1,11 +1,10 @@
 # replay/calibrate/: flow-law calibration on measured flow curves.
-# ft_calibrate is the reusable math (CSV reader, least squares, TOML material block); the
-# forge-calibrate program is a thin command line around it.
-add_library(ft_calibrate STATIC flow_curves.cpp fit.cpp material_toml.cpp)
+# ft_calibrate is the reusable math (CSV reader, least squares); the TOML material block it
+# writes is read and written by ft_case (solver/sim/material_toml.hpp), the one reader of case
+# files. The forge-calibrate program is a thin command line around it.
+add_library(ft_calibrate STATIC flow_curves.cpp fit.cpp)
 target_include_directories(ft_calibrate PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ft_calibrate
-  PUBLIC ft_solver Eigen3::Eigen forgetwin_strict
-  PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(ft_calibrate PUBLIC ft_case ft_solver Eigen3::Eigen forgetwin_strict)
 
 add_executable(forge-calibrate forge_calibrate_main.cpp)
 target_link_libraries(forge-calibrate PRIVATE ft_calibrate CLI11::CLI11 nlohmann_json::nlohmann_json)

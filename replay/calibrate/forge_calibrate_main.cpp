@@ -19,10 +19,14 @@
 
 #include "replay/calibrate/fit.hpp"
 #include "replay/calibrate/flow_curves.hpp"
-#include "replay/calibrate/material_toml.hpp"
+#include "solver/sim/material_toml.hpp"
 
 namespace forgetwin::replay {
 namespace {
+
+// The material block reader and writer live with the case reader (solver/sim).
+using sim::FlowLawToml;
+using sim::ParseFlowLawToml;
 
 constexpr int kBadInput = 2;
 

@@ -14,3 +14,15 @@ forgetwin_add_test(NAME test_plasticity SOURCES plasticity_test.cpp LIBS ft_solv
 
 # The press model: die loads, reset, allocation (issue 5).
 forgetwin_add_test(NAME test_press_model SOURCES press_model_test.cpp LIBS ft_solver LABELS verification)
+
+# --- sim (solver/sim): case files, VTK output, forge-sim end to end (issue 5) ---
+forgetwin_add_test(NAME test_case SOURCES sim/case_test.cpp LIBS ft_case LABELS unit)
+forgetwin_add_test(NAME test_vtk SOURCES sim/vtk_test.cpp LIBS ft_case LABELS unit)
+forgetwin_add_test(NAME test_forge_sim SOURCES sim/forge_sim_test.cpp LIBS ft_case
+  LABELS integration)
+target_compile_definitions(test_forge_sim PRIVATE FORGE_SIM="$<TARGET_FILE:forge-sim>")
+add_dependencies(test_forge_sim forge-sim)
+# --- end sim ---
+
+# Heat conduction with CVODE sub-stepping: closed forms, conservation, stiff case (issue 4).
+forgetwin_add_test(NAME test_thermal SOURCES thermal_test.cpp LIBS ft_solver LABELS verification)

@@ -1,6 +1,8 @@
-// The [material.flow_law] block of a case file: written by forge-calibrate, read back by the
-// case reader. Every key carries its unit in its name (MPa, K, 1/s, J/mol, C) or is
-// dimensionless; the solver's structs are in SI (Pa), the conversion happens here.
+// The [material.flow_law] block of a case file: written by forge-calibrate (replay/calibrate),
+// read back by the case reader (solver/sim/case.hpp), inline or from a material file. One reader
+// for both, so that a material file and a case file cannot disagree on a key. Every key carries
+// its unit in its name (MPa, K, 1/s, J/mol, C) or is dimensionless; the solver's structs are in SI
+// (Pa), the conversion happens here.
 //
 //   [material.flow_law]
 //   law = "johnson-cook" | "hensel-spittel" | "zener-hollomon"
@@ -15,7 +17,7 @@
 
 #include "solver/flow_stress.hpp"
 
-namespace forgetwin::replay {
+namespace forgetwin::sim {
 
 class MaterialTomlError : public std::runtime_error {
  public:
@@ -33,4 +35,4 @@ solver::FlowLaw<double> ParseFlowLawToml(std::string_view text, const std::strin
 
 solver::FlowLaw<double> ReadFlowLawToml(const std::filesystem::path& path);
 
-}  // namespace forgetwin::replay
+}  // namespace forgetwin::sim

@@ -1,4 +1,4 @@
-#include "replay/calibrate/material_toml.hpp"
+#include "solver/sim/material_toml.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -9,7 +9,7 @@
 
 #include <toml++/toml.h>
 
-namespace forgetwin::replay {
+namespace forgetwin::sim {
 namespace {
 
 constexpr double kPaPerMPa = 1.0e6;
@@ -301,4 +301,4 @@ solver::FlowLaw<double> ReadFlowLawToml(const std::filesystem::path& path) {
   return ParseFlowLawToml(text.str(), path.string());
 }
 
-}  // namespace forgetwin::replay
+}  // namespace forgetwin::sim

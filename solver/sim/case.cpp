@@ -1,0 +1,421 @@
+#include "solver/sim/case.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "solver/sim/material_toml.hpp"
+
+namespace forgetwin::sim {
+namespace {
+
+constexpr double kMetresPerMm = 1.0e-3;
+constexpr double kPaPerGPa = 1.0e9;
+constexpr double kZeroCelsiusK = 273.15;
+
+using Check = std::function<bool(double)>;
+
+bool Positive(double v) {
+  return v > 0.0;
+}
+bool NonNegative(double v) {
+  return v >= 0.0;
+}
+
+// The case file being read: its name for messages and its text, to quote values as written.
+struct CaseText {
+  const std::string& name;
+  std::string_view text;
+};
+
+std::string At(const std::string& source, const toml::source_region& where) {
+  std::ostringstream out;
+  out << source << ":" << where.begin.line << ":" << where.begin.column << ": ";
+  return out.str();
+}
+
+// A value as the file wrote it ("-12.7", not the double's "-12.699999999999999"), when it sits on
+// one ASCII line; otherwise as toml++ prints it.
+std::string ValueText(const toml::node& node, std::string_view text) {
+  const toml::source_region& r = node.source();
+  std::size_t line_start = 0;
+  for (toml::source_index line = 1; line < r.begin.line && line_start != std::string_view::npos;
+       ++line) {
+    line_start = text.find('\n', line_start);
+    if (line_start != std::string_view::npos) ++line_start;
+  }
+  if (line_start != std::string_view::npos && r.begin.line == r.end.line &&
+      r.end.column > r.begin.column) {
+    const std::size_t line_end = std::min(text.find('\n', line_start), text.size());
+    const std::string_view line = text.substr(line_start, line_end - line_start);
+    const bool ascii = std::all_of(line.begin(), line.end(),
+                                   [](char c) { return static_cast<unsigned char>(c) < 128; });
+    if (ascii && r.end.column - 1 <= line.size()) {
+      return std::string(line.substr(r.begin.column - 1, r.end.column - r.begin.column));
+    }
+  }
+  std::ostringstream out;
+  node.visit([&](const auto& value) { out << value; });
+  return out.str();
+}
+
+// One table of the case file. It is given every key it accepts up front: a key outside that list
+// is rejected on construction (an accepted but ignored key would be a parameter without effect),
+// before any missing key is reported, so that a misspelt key is named as such.
+class Section {
+ public:
+  Section(const toml::table& table, std::string path, const CaseText& file,
+          std::vector<std::string> keys)
+      : t_(table), path_(std::move(path)), file_(file), keys_(std::move(keys)) {
+    for (const auto& [key, node] : t_) {
+      if (std::find(keys_.begin(), keys_.end(), key.str()) != keys_.end()) continue;
+      std::string list;
+      for (const std::string& k : keys_)
+        list += (list.empty() ? "" : ", ") + k;
+      throw CaseError(At(file_.name, key.source()) + "unknown key '" + Dotted(key.str()) +
+                      "'; expected only the keys " + list + " in [" + path_ + "]");
+    }
+  }
+
+  double Number(std::string_view key, const Check& ok, std::string_view expected) const {
+    const std::optional<double> v = OptionalNumber(key, ok, expected);
+    if (!v) Missing(key, expected);
+    return *v;
+  }
+
+  std::optional<double> OptionalNumber(std::string_view key, const Check& ok,
+                                       std::string_view expected) const {
+    const toml::node* node = Node(key);
+    if (!node) return std::nullopt;
+    // value<double>() also takes a TOML integer (radius_mm = 12), exactly.
+    const std::optional<double> v = node->value<double>();
+    if (!v || !std::isfinite(*v) || !ok(*v)) Bad(*node, key, expected);
+    return v;
+  }
+
+  int Integer(std::string_view key, int lo, int hi) const {
+    const std::string expected =
+        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    const toml::node* node = Node(key);
+    if (!node) Missing(key, expected);
+    const toml::value<std::int64_t>* v = node->as_integer();
+    if (!v || v->get() < lo || v->get() > hi) Bad(*node, key, expected);
+    return static_cast<int>(v->get());
+  }
+
+  // A string that must be one of `choices`; nullopt when the key is absent.
+  std::optional<std::string> Choice(std::string_view key,
+                                    const std::vector<std::string>& choices) const {
+    const toml::node* node = Node(key);
+    if (!node) return std::nullopt;
+    std::string expected = "one of";
+    for (std::size_t i = 0; i < choices.size(); ++i) {
+      expected += (i ? ", \"" : " \"") + choices[i] + "\"";
+    }
+    const std::optional<std::string> v = node->value<std::string>();
+    if (!v || std::find(choices.begin(), choices.end(), *v) == choices.end()) {
+      Bad(*node, key, expected);
+    }
+    return v;
+  }
+
+  std::optional<std::string> String(std::string_view key, std::string_view expected) const {
+    const toml::node* node = Node(key);
+    if (!node) return std::nullopt;
+    const std::optional<std::string> v = node->value<std::string>();
+    if (!v || v->empty()) Bad(*node, key, expected);
+    return v;
+  }
+
+  [[noreturn]] void Bad(const toml::node& node, std::string_view key,
+                        std::string_view expected) const {
+    throw CaseError(At(file_.name, node.source()) + Dotted(key) + " = " +
+                    ValueText(node, file_.text) + "; expected " + std::string(expected));
+  }
+
+  [[noreturn]] void Missing(std::string_view key, std::string_view expected) const {
+    throw CaseError(file_.name + ": [" + path_ + "] has no key '" + std::string(key) +
+                    "'; expected " + std::string(expected));
+  }
+
+  // The node of an accepted key, nullptr when the file does not give it.
+  const toml::node* Node(std::string_view key) const {
+    if (std::find(keys_.begin(), keys_.end(), key) == keys_.end()) {
+      throw std::logic_error("case reader: key '" + Dotted(key) + "' read but not declared");
+    }
+    return t_.get(key);
+  }
+
+ private:
+  std::string Dotted(std::string_view key) const { return path_ + "." + std::string(key); }
+
+  const toml::table& t_;
+  std::string path_;
+  const CaseText& file_;
+  std::vector<std::string> keys_;
+};
+
+// The sub-table `name` of the root; nullptr when absent and not required.
+const toml::table* TableOf(const toml::table& root, std::string_view name, bool required,
+                           const CaseText& file) {
+  const toml::node* node = root.get(name);
+  if (!node) {
+    if (!required) return nullptr;
+    throw CaseError(file.name + ": no [" + std::string(name) + "] table; expected one");
+  }
+  if (!node->as_table()) {
+    throw CaseError(At(file.name, node->source()) + std::string(name) + " = " +
+                    ValueText(*node, file.text) + "; expected a table [" + std::string(name) + "]");
+  }
+  return node->as_table();
+}
+
+solver::BilletModel BilletModelOf(const std::string& name) {
+  if (name == "full-3d") return solver::BilletModel::kFull3D;
+  if (name == "quarter-3d") return solver::BilletModel::kQuarter3D;
+  return solver::BilletModel::kAxisymmetric;
+}
+
+// [billet]; the lattice spacing R0 / n must divide the height, as the particle builder requires.
+void ReadBillet(const Section& s, solver::PressConfig<double>& press) {
+  auto& b = press.billet;
+  const auto model = s.Choice("model", {"axisymmetric", "full-3d", "quarter-3d"});
+  if (!model) s.Missing("model", "\"axisymmetric\", \"full-3d\" or \"quarter-3d\"");
+  b.model = BilletModelOf(*model);
+  b.radius = s.Number("radius_mm", Positive, "a radius > 0 in mm") * kMetresPerMm;
+  b.particles_across_radius = s.Integer("particles_across_radius", 2, 200);
+  b.height = s.Number("height_mm", Positive, "a height > 0 in mm") * kMetresPerMm;
+  const double cells = b.height / (b.radius / b.particles_across_radius);
+  if (std::abs(cells - std::round(cells)) > 1.0e-4 * std::round(cells) || cells < 0.5) {
+    s.Bad(*s.Node("height_mm"), "height_mm",
+          "a whole number of lattice spacings radius_mm / particles_across_radius = " +
+              std::to_string(b.radius / kMetresPerMm / b.particles_across_radius) + " mm");
+  }
+  press.initial_temperature =
+      s.Number(
+          "initial_temperature_C", [](double v) { return v > -kZeroCelsiusK && v <= 1500.0; },
+          "a temperature in (-273.15, 1500] C") +
+      kZeroCelsiusK;
+}
+
+// [dies]: the penalty stiffness acts only in penalty contact; with symmetry-plane contact it would
+// be a key without effect, so it is rejected there.
+void ReadDies(const Section& s, solver::DieConfig<double>& d) {
+  const auto contact = s.Choice("contact", {"symmetry-plane", "penalty"});
+  if (contact == "penalty") d.contact = solver::DieContact::kPenalty;
+  if (contact == "symmetry-plane") d.contact = solver::DieContact::kSymmetryPlane;
+  d.friction_coefficient =
+      s.OptionalNumber(
+           "friction_coefficient", [](double v) { return v >= 0.0 && v <= 2.0; },
+           "a Coulomb coefficient in [0, 2]")
+          .value_or(d.friction_coefficient);
+  const bool penalty = d.contact == solver::DieContact::kPenalty;
+  d.penalty_factor = s.OptionalNumber(
+                          "penalty_factor", [&](double v) { return penalty && v > 0.0; },
+                          penalty ? "a contact stiffness factor > 0"
+                                  : "no penalty_factor unless contact = \"penalty\"")
+                         .value_or(d.penalty_factor);
+}
+
+// A material file holds a [material.flow_law] table and nothing else: any other key would be a
+// value the case silently ignores. `referenced_at` is the case file's "file:line:column: ".
+solver::FlowLaw<double> ReadMaterialFile(const std::filesystem::path& path,
+                                         const std::string& referenced_at) {
+  std::ifstream in(path);
+  if (!in) {
+    throw CaseError(referenced_at + "material_file: cannot open " + path.string() +
+                    "; expected a TOML file with a [material.flow_law] table");
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::string source = path.string();
+  solver::FlowLaw<double> law = ParseFlowLawToml(text.str(), source);  // also checks the syntax
+  const toml::table root = toml::parse(text.str(), source);
+  for (const auto& [key, node] : root) {
+    const toml::table* material = node.as_table();
+    if (key.str() == "material" && material) {
+      for (const auto& [inner, inner_node] : *material) {
+        if (inner.str() == "flow_law") continue;
+        throw CaseError(At(source, inner.source()) + "unknown key 'material." +
+                        std::string(inner.str()) +
+                        "'; a material file holds only [material.flow_law]");
+      }
+      continue;
+    }
+    throw CaseError(At(source, key.source()) + "unknown key '" + std::string(key.str()) +
+                    "'; a material file holds only [material.flow_law]");
+  }
+  return law;
+}
+
+// [material]: elastic constants, and the flow law inline, from a file, or none (elastic billet).
+void ReadMaterial(const Section& s, const CaseText& file, const std::filesystem::path& base_dir,
+                  Case& c) {
+  auto& m = c.press.material;
+  m.density = s.Number("density_kg_per_m3", Positive, "a density > 0 in kg/m^3");
+  m.youngs_modulus =
+      s.Number("youngs_modulus_GPa", Positive, "a Young's modulus > 0 in GPa") * kPaPerGPa;
+  m.poisson_ratio = s.Number(
+      "poisson_ratio", [](double v) { return v > -1.0 && v < 0.5; },
+      "a Poisson ratio in (-1, 0.5)");
+  const bool inline_law = s.Node("flow_law") != nullptr;
+  const auto material_file =
+      s.String("material_file", "a path to a TOML file with [material.flow_law]");
+  if (inline_law && material_file) {
+    s.Bad(*s.Node("material_file"), "material_file",
+          "either material_file or an inline [material.flow_law], not both");
+  }
+  const auto elastic = s.Choice("elastic_law", {"neo-hookean", "st-venant-kirchhoff"});
+  if (elastic && (inline_law || material_file)) {
+    // With a flow law the elastic part is the plasticity's own Neo-Hookean (solver/plasticity.hpp).
+    s.Bad(*s.Node("elastic_law"), "elastic_law",
+          "no elastic_law with a flow law (it applies to an elastic billet only)");
+  }
+  if (elastic == "st-venant-kirchhoff") m.elastic_law = solver::ElasticLaw::kStVenantKirchhoff;
+  if (inline_law) {
+    m.flow_law = ParseFlowLawToml(file.text, file.name);
+    c.material_source = c.source;
+  } else if (material_file) {
+    c.material_source = base_dir / *material_file;
+    m.flow_law =
+        ReadMaterialFile(c.material_source, At(file.name, s.Node("material_file")->source()));
+  }
+}
+
+void ReadSolver(const Section& s, solver::PressConfig<double>& press) {
+  auto& sc = press.solver;
+  const auto kernel = s.Choice("kernel", {"wendland-c2", "cubic-b-spline"});
+  if (kernel == "cubic-b-spline") sc.kernel.type = solver::KernelType::kCubicBSpline;
+  sc.kernel.h_over_dx = s.OptionalNumber(
+                             "h_over_dx", [](double v) { return v >= 0.8 && v <= 3.0; },
+                             "a smoothing length over spacing in [0.8, 3]")
+                            .value_or(sc.kernel.h_over_dx);
+  sc.cfl = s.OptionalNumber(
+                "cfl", [](double v) { return v > 0.0 && v <= 1.0; }, "a Courant number in (0, 1]")
+               .value_or(sc.cfl);
+  sc.hourglass_coefficient =
+      s.OptionalNumber("hourglass_coefficient", NonNegative, "a coefficient >= 0")
+          .value_or(sc.hourglass_coefficient);
+  sc.viscosity_linear = s.OptionalNumber("viscosity_linear", NonNegative, "a coefficient >= 0")
+                            .value_or(sc.viscosity_linear);
+  sc.viscosity_quadratic =
+      s.OptionalNumber("viscosity_quadratic", NonNegative, "a coefficient >= 0")
+          .value_or(sc.viscosity_quadratic);
+  sc.min_jacobian =
+      s.OptionalNumber(
+           "min_jacobian", [](double v) { return v > 0.0 && v < 1.0; }, "a Jacobian in (0, 1)")
+          .value_or(sc.min_jacobian);
+  sc.max_jacobian = s.OptionalNumber(
+                         "max_jacobian", [](double v) { return v > 1.0; }, "a Jacobian > 1")
+                        .value_or(sc.max_jacobian);
+  press.wave_speed_over_ram_speed =
+      s.OptionalNumber("wave_speed_over_ram_speed", NonNegative,
+                       "a wave speed over ram speed >= 0 (0 = no mass scaling)")
+          .value_or(press.wave_speed_over_ram_speed);
+}
+
+// [run]: the end of the run is given by exactly one of end_reduction_percent and end_stroke_mm.
+void ReadRun(const Section& s, double height, RunSettings& r) {
+  r.ram_speed = s.Number("ram_speed_mm_per_s", Positive, "a ram speed > 0 in mm/s") * kMetresPerMm;
+  const std::string height_mm = std::to_string(height / kMetresPerMm);
+  const auto reduction = s.OptionalNumber(
+      "end_reduction_percent", [](double v) { return v > 0.0 && v <= 90.0; },
+      "a height reduction in (0, 90] %");
+  const auto stroke = s.OptionalNumber(
+      "end_stroke_mm", [&](double v) { return v > 0.0 && v <= 0.9 * height / kMetresPerMm; },
+      "a stroke in (0, 0.9 x billet.height_mm = " + height_mm + " mm]");
+  if (reduction && stroke) {
+    s.Bad(*s.Node("end_stroke_mm"), "end_stroke_mm",
+          "either end_reduction_percent or end_stroke_mm, not both");
+  }
+  if (!reduction && !stroke) {
+    s.Missing("end_reduction_percent", "it or end_stroke_mm to say where the run ends");
+  }
+  r.end_stroke = reduction ? *reduction / 100.0 * height : *stroke * kMetresPerMm;
+  const double duration = r.end_time();
+  const std::string within =
+      "an interval in (0, " + std::to_string(duration) + "] s (the run's duration)";
+  r.output_interval = s.Number(
+      "output_interval_s", [&](double v) { return v > 0.0 && v <= duration; }, within);
+  r.snapshot_interval =
+      s.OptionalNumber(
+           "snapshot_interval_s", [&](double v) { return v > 0.0 && v <= duration; }, within)
+          .value_or(10.0 * r.output_interval);
+}
+
+}  // namespace
+
+std::string_view BilletModelName(solver::BilletModel model) {
+  switch (model) {
+    case solver::BilletModel::kFull3D:
+      return "full-3d";
+    case solver::BilletModel::kQuarter3D:
+      return "quarter-3d";
+    case solver::BilletModel::kAxisymmetric:
+      break;
+  }
+  return "axisymmetric";
+}
+
+Case ParseCase(std::string_view text, const std::string& source_name,
+               const std::filesystem::path& base_dir) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw CaseError(At(source_name, e.source()) +
+                    "not valid TOML: " + std::string(e.description()));
+  }
+  for (const auto& [key, node] : root) {
+    const std::string k(key.str());
+    if (k == "billet" || k == "dies" || k == "material" || k == "solver" || k == "run") continue;
+    throw CaseError(At(source_name, key.source()) + "unknown key '" + k +
+                    "'; expected only the tables [billet], [dies], [material], [solver], [run]");
+  }
+  const CaseText file{source_name, text};
+  Case c;
+  c.source = source_name;
+  c.name = std::filesystem::path(source_name).stem().string();
+  ReadBillet(Section(*TableOf(root, "billet", true, file), "billet", file,
+                     {"model", "radius_mm", "height_mm", "particles_across_radius",
+                      "initial_temperature_C"}),
+             c.press);
+  if (const toml::table* t = TableOf(root, "dies", false, file)) {
+    ReadDies(Section(*t, "dies", file, {"contact", "friction_coefficient", "penalty_factor"}),
+             c.press.dies);
+  }
+  ReadMaterial(Section(*TableOf(root, "material", true, file), "material", file,
+                       {"density_kg_per_m3", "youngs_modulus_GPa", "poisson_ratio", "material_file",
+                        "flow_law", "elastic_law"}),
+               file, base_dir, c);
+  if (const toml::table* t = TableOf(root, "solver", false, file)) {
+    ReadSolver(Section(*t, "solver", file,
+                       {"kernel", "h_over_dx", "cfl", "hourglass_coefficient", "viscosity_linear",
+                        "viscosity_quadratic", "min_jacobian", "max_jacobian",
+                        "wave_speed_over_ram_speed"}),
+               c.press);
+  }
+  ReadRun(Section(*TableOf(root, "run", true, file), "run", file,
+                  {"ram_speed_mm_per_s", "end_reduction_percent", "end_stroke_mm",
+                   "output_interval_s", "snapshot_interval_s"}),
+          c.press.billet.height, c.run);
+  c.press.max_ram_speed = c.run.ram_speed;
+  return c;
+}
+
+Case ReadCase(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw CaseError(path.string() + ": cannot open the file; expected a TOML case file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseCase(text.str(), path.string(), path.parent_path());
+}
+
+}  // namespace forgetwin::sim

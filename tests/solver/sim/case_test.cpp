@@ -1,0 +1,214 @@
+// Case files (solver/sim/case.hpp): the committed cases read into SI values, and bad files are
+// rejected with a message that names the file, line:column, the dotted key, the value and what
+// was expected.
+#include "solver/sim/case.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <variant>
+
+#include "solver/sim/material_toml.hpp"
+
+namespace forgetwin::sim {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kCases = fs::path(FORGETWIN_SOURCE_DIR) / "cases";
+
+// A small valid case; tests replace one line of it.
+const std::string kGood =
+    "[billet]\n"                       // 1
+    "model = \"axisymmetric\"\n"       // 2
+    "radius_mm = 12.7\n"               // 3
+    "height_mm = 25.4\n"               // 4
+    "particles_across_radius = 3\n"    // 5
+    "initial_temperature_C = 400.0\n"  // 6
+    "[material]\n"                     // 7
+    "density_kg_per_m3 = 2810.0\n"     // 8
+    "youngs_modulus_GPa = 70.0\n"      // 9
+    "poisson_ratio = 0.33\n"           // 10
+    "[run]\n"                          // 11
+    "ram_speed_mm_per_s = 2.54\n"      // 12
+    "end_reduction_percent = 10.0\n"   // 13
+    "output_interval_s = 0.1\n";       // 14
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+// The message of the CaseError (or MaterialTomlError) that parsing `text` raises; "" if none.
+std::string ErrorOf(const std::string& text, const fs::path& base = kCases) {
+  try {
+    ParseCase(text, "case.toml", base);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ReadCase, SeedAxialTable1CaseGivesSiValues) {
+  // Unit conversions are exact to 1e-15 relative (mm, GPa, C, % are decimal scalings).
+  const Case c = ReadCase(kCases / "axial-673K-2.54mm_s-table1.toml");
+  EXPECT_EQ(c.name, "axial-673K-2.54mm_s-table1");
+  EXPECT_EQ(c.press.billet.model, solver::BilletModel::kAxisymmetric);
+  EXPECT_NEAR(c.press.billet.radius, 12.7e-3, 1e-18);
+  EXPECT_NEAR(c.press.billet.height, 25.4e-3, 1e-18);
+  EXPECT_EQ(c.press.billet.particles_across_radius, 4);
+  EXPECT_NEAR(c.press.initial_temperature, 673.15, 1e-12);
+  EXPECT_EQ(c.press.dies.friction_coefficient, 0.0);
+  EXPECT_NEAR(c.press.material.youngs_modulus, 70e9, 1e-5);
+  EXPECT_EQ(c.press.material.poisson_ratio, 0.33);
+  EXPECT_EQ(c.press.material.density, 2810.0);
+  ASSERT_TRUE(c.press.material.flow_law.has_value());
+  const auto& jc = std::get<solver::JohnsonCookParams<double>>(*c.press.material.flow_law);
+  const auto table1 = solver::SeedTable1JohnsonCook<double>();
+  EXPECT_NEAR(jc.A, table1.A, 1e-6);
+  EXPECT_NEAR(jc.B, table1.B, 1e-6);
+  EXPECT_EQ(jc.n, table1.n);
+  EXPECT_EQ(jc.C, table1.C);
+  EXPECT_EQ(jc.m, table1.m);
+  EXPECT_EQ(jc.reference_rate, table1.reference_rate);
+  EXPECT_EQ(jc.reference_temperature, table1.reference_temperature);
+  EXPECT_EQ(jc.melt_temperature, table1.melt_temperature);
+  EXPECT_NEAR(c.run.ram_speed, 2.54e-3, 1e-18);
+  EXPECT_NEAR(c.run.end_stroke, 12.7e-3, 1e-18);
+  EXPECT_NEAR(c.run.end_time(), 5.0, 1e-12);
+  EXPECT_EQ(c.press.max_ram_speed, c.run.ram_speed);
+}
+
+TEST(ReadCase, CalibratedCasesReadTheirMaterialFile) {
+  const Case c673 = ReadCase(kCases / "axial-673K-2.54mm_s-calibrated.toml");
+  EXPECT_EQ(c673.material_source, kCases / "materials/7075-as-cast-hensel-spittel.toml");
+  ASSERT_TRUE(c673.press.material.flow_law.has_value());
+  EXPECT_TRUE(
+      std::holds_alternative<solver::HenselSpittelParams<double>>(*c673.press.material.flow_law));
+  const Case c573 = ReadCase(kCases / "axial-573K-25.4mm_s-calibrated.toml");
+  EXPECT_NEAR(c573.press.initial_temperature, 573.15, 1e-12);
+  EXPECT_NEAR(c573.run.ram_speed, 25.4e-3, 1e-17);
+  EXPECT_NEAR(c573.run.end_time(), 0.5, 1e-12);
+}
+
+TEST(ReadCase, DefaultsFillTheOptionalTablesAndAnElasticBilletHasNoFlowLaw) {
+  const Case c = ParseCase(kGood, "case.toml", kCases);
+  EXPECT_FALSE(c.press.material.flow_law.has_value());
+  EXPECT_EQ(c.press.dies.contact, solver::DieContact::kSymmetryPlane);
+  EXPECT_EQ(c.press.solver.cfl, solver::SolverConfig<double>{}.cfl);
+  EXPECT_NEAR(c.run.snapshot_interval, 10 * c.run.output_interval, 1e-15);
+}
+
+TEST(ReadCase, UnknownKeyIsNamedWithItsPosition) {
+  const std::string message = ErrorOf(Replace(kGood, "radius_mm = 12.7", "radus_mm = 12.7"));
+  EXPECT_NE(message.find("case.toml:3:1: unknown key 'billet.radus_mm'; expected only the keys"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("radius_mm"), std::string::npos) << message;
+}
+
+TEST(ReadCase, UnknownTableIsNamed) {
+  const std::string message = ErrorOf(kGood + "[thermal]\nconductivity_W_per_m_K = 140.0\n");
+  EXPECT_NE(message.find("case.toml:15:2: unknown key 'thermal'"), std::string::npos) << message;
+}
+
+TEST(ReadCase, OutOfRangeValueIsNamedWithTheValueAndTheRange) {
+  EXPECT_EQ(ErrorOf(Replace(kGood, "poisson_ratio = 0.33", "poisson_ratio = 0.5")),
+            "case.toml:10:17: material.poisson_ratio = 0.5; expected a Poisson ratio in (-1, 0.5)");
+  EXPECT_EQ(ErrorOf(Replace(kGood, "radius_mm = 12.7", "radius_mm = -12.7")),
+            "case.toml:3:13: billet.radius_mm = -12.7; expected a radius > 0 in mm");
+  EXPECT_EQ(
+      ErrorOf(Replace(kGood, "initial_temperature_C = 400.0", "initial_temperature_C = -300.0")),
+      "case.toml:6:25: billet.initial_temperature_C = -300.0; expected a temperature in "
+      "(-273.15, 1500] C");
+}
+
+TEST(ReadCase, WrongTypeIsNamedWithTheValue) {
+  EXPECT_EQ(ErrorOf(Replace(kGood, "radius_mm = 12.7", "radius_mm = \"12.7\"")),
+            "case.toml:3:13: billet.radius_mm = \"12.7\"; expected a radius > 0 in mm");
+  EXPECT_EQ(ErrorOf(Replace(kGood, "particles_across_radius = 3", "particles_across_radius = 3.5")),
+            "case.toml:5:27: billet.particles_across_radius = 3.5; expected an integer in [2, "
+            "200]");
+  EXPECT_EQ(ErrorOf(Replace(kGood, "model = \"axisymmetric\"", "model = \"2d\"")),
+            "case.toml:2:9: billet.model = \"2d\"; expected one of \"axisymmetric\", \"full-3d\", "
+            "\"quarter-3d\"");
+}
+
+TEST(ReadCase, MissingKeyIsNamed) {
+  EXPECT_EQ(ErrorOf(Replace(kGood, "ram_speed_mm_per_s = 2.54\n", "")),
+            "case.toml: [run] has no key 'ram_speed_mm_per_s'; expected a ram speed > 0 in mm/s");
+}
+
+TEST(ReadCase, HeightThatIsNotAWholeNumberOfSpacingsIsRejected) {
+  const std::string message = ErrorOf(Replace(kGood, "height_mm = 25.4", "height_mm = 25.0"));
+  EXPECT_NE(message.find("case.toml:4:13: billet.height_mm = 25.0; expected a whole number of "
+                         "lattice spacings"),
+            std::string::npos)
+      << message;
+}
+
+TEST(ReadCase, EndOfRunNeedsExactlyOneOfReductionAndStroke) {
+  EXPECT_NE(ErrorOf(kGood + "end_stroke_mm = 2.0\n")
+                .find("case.toml:15:17: run.end_stroke_mm = 2.0; expected either "
+                      "end_reduction_percent or end_stroke_mm, not both"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Replace(kGood, "end_reduction_percent = 10.0\n", ""))
+                .find("[run] has no key 'end_reduction_percent'"),
+            std::string::npos);
+}
+
+TEST(ReadCase, PenaltyFactorWithoutPenaltyContactIsRejected) {
+  // A key without effect is an error: the penalty stiffness acts only in penalty contact.
+  EXPECT_EQ(ErrorOf(kGood + "[dies]\npenalty_factor = 0.5\n"),
+            "case.toml:16:18: dies.penalty_factor = 0.5; expected no penalty_factor unless "
+            "contact = \"penalty\"");
+  EXPECT_EQ(ErrorOf(kGood + "[dies]\ncontact = \"penalty\"\npenalty_factor = 0.5\n"), "");
+}
+
+TEST(ReadCase, InlineFlowLawErrorsComeFromTheMaterialReader) {
+  const std::string jc =
+      "[material.flow_law]\nlaw = \"johnson-cook\"\nA_MPa = 420.0\nB_MPa = 465.0\nn = 0.5088\n"
+      "C = 0.862\nm = 0.081\nreference_rate_per_s = 0.1\nreference_temperature_K = 298.15\n"
+      "melt_temperature_K = 914.15\n";
+  EXPECT_EQ(ErrorOf(kGood + jc), "");
+  const std::string message = ErrorOf(kGood + jc + "D4 = 1.0\n");
+  EXPECT_NE(message.find("case.toml:25:1: [material.flow_law] key 'D4' is not a parameter"),
+            std::string::npos)
+      << message;
+}
+
+TEST(ReadCase, MaterialFileWithOtherKeysIsRejected) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "case_test_material";
+  fs::create_directories(dir);
+  std::ofstream(dir / "m.toml") << "[material]\ndensity_kg_per_m3 = 2700.0\n"
+                                << "[material.flow_law]\nlaw = \"hensel-spittel\"\n"
+                                << "A_MPa = 1.0\nm1_per_C = 0.0\nm2 = 0.0\nm3 = 0.0\nm4 = 0.0\n"
+                                << "m5_per_C = 0.0\nm7 = 0.0\nm8_per_C = 0.0\nm9 = 0.0\n"
+                                << "strain_min = 0.001\nrate_min_per_s = 1e-6\n"
+                                << "temperature_min_C = 1.0\n";
+  const std::string text = Replace(kGood, "poisson_ratio = 0.33\n",
+                                   "poisson_ratio = 0.33\nmaterial_file = \"m.toml\"\n");
+  const std::string message = ErrorOf(text, dir);
+  EXPECT_NE(message.find("m.toml:2:1: unknown key 'material.density_kg_per_m3'; a material file "
+                         "holds only [material.flow_law]"),
+            std::string::npos)
+      << message;
+  const std::string missing = ErrorOf(text, dir / "nowhere");
+  EXPECT_NE(missing.find("case.toml:11:17: material_file: cannot open"), std::string::npos)
+      << missing;
+}
+
+TEST(ReadCase, MissingFileIsNamed) {
+  try {
+    ReadCase(kCases / "no-such-case.toml");
+    FAIL() << "expected CaseError";
+  } catch (const CaseError& e) {
+    EXPECT_NE(std::string(e.what()).find("no-such-case.toml: cannot open the file"),
+              std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace forgetwin::sim

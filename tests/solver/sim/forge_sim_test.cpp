@@ -1,0 +1,152 @@
+// forge-sim end to end (solver/sim/forge_sim_main.cpp): a tiny axisymmetric case (3 particles
+// across the radius, 10 % height reduction) writes history.csv and the snapshot series and exits
+// 0; a bad case exits 2 naming the key.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "solver/sim/simulation.hpp"
+
+namespace forgetwin::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kTinyCase =
+    "[billet]\n"
+    "model = \"axisymmetric\"\n"
+    "radius_mm = 12.7\n"
+    "height_mm = 25.4\n"
+    "particles_across_radius = 3\n"
+    "initial_temperature_C = 400.0\n"
+    "[material]\n"
+    "density_kg_per_m3 = 2810.0\n"
+    "youngs_modulus_GPa = 70.0\n"
+    "poisson_ratio = 0.33\n"
+    "[material.flow_law]\n"
+    "law = \"johnson-cook\"\n"
+    "A_MPa = 420.0\nB_MPa = 465.0\nn = 0.5088\nC = 0.862\nm = 0.081\n"
+    "reference_rate_per_s = 0.1\nreference_temperature_K = 298.15\nmelt_temperature_K = 914.15\n"
+    "[run]\n"
+    "ram_speed_mm_per_s = 2.54\n"
+    "end_reduction_percent = 10.0\n"
+    "output_interval_s = 0.1\n"
+    "snapshot_interval_s = 0.5\n";
+
+fs::path TempDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir = fs::path(::testing::TempDir()) / (std::string("forge_sim_") + info->name());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string Read(const fs::path& path) {
+  std::ostringstream text;
+  text << std::ifstream(path).rdbuf();
+  return text.str();
+}
+
+// Runs forge-sim with `arguments`, stdout and stderr into files of `dir`; the exit status.
+int RunForgeSim(const std::string& arguments, const fs::path& dir) {
+  const std::string command = std::string(FORGE_SIM) + " " + arguments + " >" +
+                              (dir / "stdout.txt").string() + " 2>" + (dir / "stderr.txt").string();
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::vector<double>> Rows(const std::string& csv, std::string& header) {
+  std::istringstream in(csv);
+  std::getline(in, header);
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ','))
+      row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(ForgeSim, TinyCaseWritesHistoryAndSnapshotsAndExitsZero) {
+  // 1 s of press time: a row at t = 0 and every 0.1 s (11 rows), a snapshot at 0, 0.5 and 1 s.
+  // The last row is at the end stroke 2.54 mm and true strain ln(1/0.9), to 1e-9.
+  const fs::path dir = TempDir();
+  std::ofstream(dir / "tiny.toml") << kTinyCase;
+  const fs::path out = dir / "out";
+  ASSERT_EQ(RunForgeSim((dir / "tiny.toml").string() + " --out " + out.string(), dir), 0)
+      << Read(dir / "stderr.txt");
+  std::string header;
+  const auto rows = Rows(Read(out / "history.csv"), header);
+  EXPECT_EQ(header, kHistoryHeader);
+  ASSERT_EQ(rows.size(), 11u);
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), 13u);
+    for (double v : row)
+      EXPECT_TRUE(std::isfinite(v));
+  }
+  EXPECT_NEAR(rows.back()[0], 1.0, 1e-9);                  // time_s
+  EXPECT_NEAR(rows.back()[1], 2.54, 1e-9);                 // stroke_mm
+  EXPECT_NEAR(rows.back()[4], std::log(1.0 / 0.9), 1e-9);  // true_strain
+  EXPECT_GT(rows.back()[2], 0.0);                          // load_kN, compressive
+  EXPECT_NEAR(rows.back()[11], 400.0, 1e-9);               // mean_temperature_C
+  const std::string pvd = Read(out / "particles.pvd");
+  for (const char* file : {"000000.vtu", "000001.vtu", "000002.vtu"}) {
+    EXPECT_NE(pvd.find(std::string("particles/") + file), std::string::npos) << file;
+    EXPECT_TRUE(fs::exists(out / "particles" / file)) << file;
+  }
+  EXPECT_FALSE(fs::exists(out / "particles" / "000003.vtu"));
+  const std::string stdout_text = Read(dir / "stdout.txt");
+  EXPECT_NE(stdout_text.find("load at 50 % height reduction: not reached"), std::string::npos)
+      << stdout_text;
+  EXPECT_NE(stdout_text.find("real-time factor"), std::string::npos) << stdout_text;
+}
+
+TEST(ForgeSim, BadCaseExitsTwoNamingTheKeyAndValue) {
+  const fs::path dir = TempDir();
+  std::string text = kTinyCase;
+  text.replace(text.find("radius_mm = 12.7"), 16, "radius_mm = 0.0");
+  std::ofstream(dir / "bad.toml") << text;
+  EXPECT_EQ(RunForgeSim((dir / "bad.toml").string() + " --out " + (dir / "out").string(), dir), 2);
+  EXPECT_NE(Read(dir / "stderr.txt").find("bad.toml:3:13: billet.radius_mm = 0.0; expected"),
+            std::string::npos)
+      << Read(dir / "stderr.txt");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(ForgeSim, SolverFailureExitsOneWithTheStepStatus) {
+  // A Jacobian floor of 0.9999 is crossed by the elastic compression of the first steps: the run
+  // stops with kJacobianOutOfRange, the rows up to it on disk.
+  const fs::path dir = TempDir();
+  std::ofstream(dir / "fail.toml") << kTinyCase << "[solver]\nmin_jacobian = 0.9999\n";
+  EXPECT_EQ(RunForgeSim((dir / "fail.toml").string() + " --out " + (dir / "out").string(), dir), 1);
+  EXPECT_NE(Read(dir / "stderr.txt").find(std::string("solver failure at t = ")), std::string::npos)
+      << Read(dir / "stderr.txt");
+  EXPECT_NE(
+      Read(dir / "stderr.txt").find(solver::ToString(solver::StepStatus::kJacobianOutOfRange)),
+      std::string::npos)
+      << Read(dir / "stderr.txt");
+  std::string header;
+  EXPECT_GE(Rows(Read(dir / "out" / "history.csv"), header).size(), 2u);
+}
+
+TEST(ForgeSim, MissingCaseArgumentExitsTwoAndHelpExitsZero) {
+  const fs::path dir = TempDir();
+  EXPECT_EQ(RunForgeSim("", dir), 2);
+  EXPECT_EQ(RunForgeSim("--help", dir), 0);
+  EXPECT_NE(Read(dir / "stdout.txt").find("history.csv"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace forgetwin::sim
