@@ -77,11 +77,75 @@ PressModel<S, Dim>::PressModel(const PressConfig<S>& config)
     const S area = Dim == 2 ? S(2) * Pi<S>() * particles_.position[i][0] * dx : dx * dx;
     contact_stiffness_[i] = config.dies.penalty_factor * config.material.youngs_modulus * area / dx;
   }
+  if (config.thermal.enabled) SetUpHeat();
   Reset(config.initial_temperature);
+}
+
+// Surface faces of the lattice (solver/thermal.hpp): free faces convect to the air, the faces on
+// the die planes (normal +-e_z on a symmetry-plane die) conduct to the dies.
+template <typename S, int Dim>
+void PressModel<S, Dim>::SetUpHeat() {
+  constexpr int z = Dim - 1;
+  heat_ = std::make_unique<HeatConduction<S, Dim>>(solver_.model(), config_.thermal.material,
+                                                    config_.thermal.config);
+  const auto faces = FindSurfaceFaces(solver_.model(), Dim == 2 ? SurfaceShape::kBox
+                                                                : SurfaceShape::kCylinder);
+  const std::size_t n = particles_.size();
+  die_face_.assign(n, 0);
+  heat_accumulated_.assign(n, S(0));
+  heat_source_.assign(n, S(0));
+  using Faces = SurfaceFaces<S, Dim>;
+  for (std::size_t i = 0; i < n; ++i) {
+    S free_area = S(0);
+    Vec<S, Dim> free_normal = Vec<S, Dim>::Zero();
+    for (int a = 0; a < Dim; ++a) {
+      for (bool positive : {true, false}) {
+        const S area = faces.area[i][static_cast<std::size_t>(Faces::Face(a, positive))];
+        free_area += area;
+        free_normal[a] += (positive ? area : -area);
+      }
+    }
+    heat_->convection_area()[i] = free_area;
+    if (free_area > S(0)) heat_->convection_normal()[i] = free_normal.normalized();
+    const S top = faces.plane_area[i][static_cast<std::size_t>(Faces::Face(z, true))];
+    const S bottom = faces.plane_area[i][static_cast<std::size_t>(Faces::Face(z, false))];
+    if (top > S(0) || bottom > S(0)) {
+      die_face_[i] = top > S(0) ? 1 : -1;
+      heat_->contact_area()[i] = top + bottom;
+      Vec<S, Dim> normal = Vec<S, Dim>::Zero();
+      normal[z] = top > S(0) ? S(1) : S(-1);
+      heat_->contact_normal()[i] = normal;
+    }
+  }
+  if (config_.dies.contact != DieContact::kSymmetryPlane) {
+    // Without die planes the lattice sees the die faces as free: take the top and bottom layers.
+    for (std::size_t i = 0; i < n; ++i) {
+      const S zi = particles_.position[i][z], dx = particles_.spacing;
+      const S face = Dim == 2 ? S(2) * Pi<S>() * particles_.position[i][0] * dx : dx * dx;
+      if (zi < dx || zi > config_.billet.height - dx) {
+        die_face_[i] = zi < dx ? -1 : 1;
+        heat_->contact_area()[i] = face;
+        Vec<S, Dim> normal = Vec<S, Dim>::Zero();
+        normal[z] = zi < dx ? S(-1) : S(1);
+        heat_->contact_normal()[i] = normal;
+        heat_->convection_area()[i] = std::max(S(0), heat_->convection_area()[i] - face);
+      }
+    }
+  }
+  SetDieTemperatures(config_.thermal.top_die_temperature, config_.thermal.bottom_die_temperature);
+}
+
+template <typename S, int Dim>
+void PressModel<S, Dim>::SetDieTemperatures(S top, S bottom) {
+  if (!heat_) return;
+  for (std::size_t i = 0; i < die_face_.size(); ++i) {
+    heat_->contact_temperature()[i] = die_face_[i] > 0 ? top : bottom;
+  }
 }
 
 template <typename S, int Dim>
 void PressModel<S, Dim>::Reset(S billet_temperature) {
+  std::fill(heat_accumulated_.begin(), heat_accumulated_.end(), S(0));
   solver_.SetTopPlane(config_.billet.height, S(0));
   solver_.ResetToReference(billet_temperature);
   stroke_ = S(0);
@@ -175,7 +239,23 @@ StepReport PressModel<S, Dim>::AdvanceTo(S t_end, S stroke_end) {
     report = solver_.Step(dt, [this](const State<S, Dim>& st, std::vector<Vec<S, Dim>>& f) {
       AddContactForces(st, f);
     });
-    if (report.status != StepStatus::kOk) break;
+    if (report.status != StepStatus::kOk) return report;
+    if (heat_) {
+      const auto& q = solver_.state().heat_source;
+      for (std::size_t i = 0; i < q.size(); ++i) heat_accumulated_[i] += q[i] * dt;
+    }
+  }
+  if (heat_) {
+    const S interval = t_end - t0;
+    for (std::size_t i = 0; i < heat_source_.size(); ++i) {
+      heat_source_[i] = heat_accumulated_[i] / interval;
+      heat_accumulated_[i] = S(0);
+    }
+    thermal_report_ =
+        heat_->Advance(interval, solver_.state().F, heat_source_, solver_.temperature());
+    if (thermal_report_.status != ThermalStatus::kOk) {
+      report = {StepStatus::kThermalFailure, -1};
+    }
   }
   return report;
 }

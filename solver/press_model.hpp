@@ -8,8 +8,10 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
+#include "solver/thermal.hpp"
 #include "solver/tlsph.hpp"
 
 namespace forgetwin::solver {
@@ -40,12 +42,24 @@ struct DieConfig {
   S penalty_factor = S(0.5);      // contact stiffness kappa E A_c / dx [-]
 };
 
+// Heat in the press (issue 4): conduction in the billet (solver/thermal.hpp) with plastic
+// heating, contact conductance to the die faces and convection from the free surface.
+template <typename S>
+struct PressThermal {
+  bool enabled = false;
+  ThermalMaterial<S> material;
+  ThermalConfig<S> config;  // h_air, T_air and h_die are here
+  S top_die_temperature = S(673.15);     // [K]
+  S bottom_die_temperature = S(673.15);  // [K]
+};
+
 template <typename S>
 struct PressConfig {
   BilletConfig<S> billet;
   DieConfig<S> dies;
   Material<S> material;
   SolverConfig<S> solver;
+  PressThermal<S> thermal;
   S initial_temperature = S(673.15);  // billet [K]
   // Quasi-static mass scaling: the density is scaled so that the dilatational wave speed is this
   // many times the largest ram speed (0 = no scaling). See notes in README.
@@ -85,8 +99,15 @@ class PressModel {
   S symmetry_factor() const { return symmetry_factor_; }
 
   // Advances the model to press time t_end [s] with the top die moving linearly from its
-  // current stroke to `stroke_end` [m, downwards positive] over the interval. Allocation-free.
+  // current stroke to `stroke_end` [m, downwards positive] over the interval. With heat on, the
+  // temperatures then advance over the whole interval in one thermal step (operator split), with
+  // the plastic heat of the interval as the source. Allocation-free.
   StepReport AdvanceTo(S t_end, S stroke_end);
+  // Die temperatures [K] for the contact conductance (the twin feeds measured ones).
+  void SetDieTemperatures(S top, S bottom);
+  // The report of the last thermal step (path taken, steps, status); empty without heat.
+  const ThermalReport& thermal_report() const { return thermal_report_; }
+  bool has_heat() const { return heat_ != nullptr; }
   // Starts the next billet from the reference state at a temperature [K]. Allocation-free.
   void Reset(S billet_temperature);
 
@@ -107,6 +128,14 @@ class PressModel {
   S load_top_ = S(0), load_bottom_ = S(0);
   S contact_radius_ = S(0);
   std::vector<S> contact_stiffness_;  // per particle [N/m]
+  // Heat: the conduction solver, which particle faces touch which die, and the plastic heat
+  // accumulated over the current interval [J/m^3 of reference volume].
+  std::unique_ptr<HeatConduction<S, Dim>> heat_;
+  std::vector<std::int8_t> die_face_;  // +1 top die, -1 bottom die, 0 none
+  std::vector<S> heat_accumulated_;
+  std::vector<S> heat_source_;  // mean source over the interval [W/m^3]
+  ThermalReport thermal_report_;
+  void SetUpHeat();
 };
 
 // The reference particles of a billet model (the bottom face on z = 0); with symmetry-plane

@@ -12,6 +12,7 @@ const char* ToString(StepStatus status) {
     case StepStatus::kNonFinite: return "non-finite value";
     case StepStatus::kJacobianOutOfRange: return "det F out of range";
     case StepStatus::kConstitutiveFailure: return "constitutive update did not converge";
+    case StepStatus::kThermalFailure: return "thermal step failed";
   }
   return "unknown";
 }

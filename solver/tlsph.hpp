@@ -57,6 +57,7 @@ enum class StepStatus : std::uint8_t {
   kNonFinite,           // a NaN or Inf in F or the forces
   kJacobianOutOfRange,  // det F left [min_jacobian, max_jacobian]
   kConstitutiveFailure,  // the constitutive update did not converge
+  kThermalFailure,       // the thermal step failed (press model: see its thermal report)
 };
 
 const char* ToString(StepStatus status);

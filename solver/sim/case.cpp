@@ -321,6 +321,37 @@ void ReadSolver(const Section& s, solver::PressConfig<double>& press) {
           .value_or(press.wave_speed_over_ram_speed);
 }
 
+// [thermal]: heat conduction in the billet, plastic heating, die contact and air convection.
+// Without the table the billet stays at its initial temperature (isothermal).
+void ReadThermal(const Section& s, solver::PressConfig<double>& press) {
+  auto& t = press.thermal;
+  t.enabled = true;
+  t.material.conductivity =
+      s.Number("conductivity_W_per_m_K", Positive, "a conductivity > 0 in W/m/K");
+  t.material.specific_heat =
+      s.Number("specific_heat_J_per_kg_K", Positive, "a specific heat > 0 in J/kg/K");
+  t.material.density = press.material.density;
+  t.material.reference_temperature = press.initial_temperature;
+  press.material.taylor_quinney =
+      s.OptionalNumber(
+           "taylor_quinney", [](double v) { return v >= 0.0 && v <= 1.0; }, "a fraction in [0, 1]")
+          .value_or(press.material.taylor_quinney);
+  auto celsius = [&](std::string_view key, double fallback_K) {
+    const auto c = s.OptionalNumber(
+        key, [](double v) { return v > -273.15 && v <= 1500.0; }, "a temperature in (-273.15, 1500] C");
+    return c ? *c + 273.15 : fallback_K;
+  };
+  t.top_die_temperature = celsius("top_die_temperature_C", press.initial_temperature);
+  t.bottom_die_temperature = celsius("bottom_die_temperature_C", press.initial_temperature);
+  t.config.ambient_temperature = celsius("ambient_temperature_C", 293.15);
+  t.config.contact_conductance =
+      s.OptionalNumber("die_heat_transfer_W_per_m2_K", NonNegative, "a coefficient >= 0 in W/m^2/K")
+          .value_or(0.0);
+  t.config.convection_coefficient =
+      s.OptionalNumber("air_heat_transfer_W_per_m2_K", NonNegative, "a coefficient >= 0 in W/m^2/K")
+          .value_or(0.0);
+}
+
 // [run]: the end of the run is given by exactly one of end_reduction_percent and end_stroke_mm.
 void ReadRun(const Section& s, double height, RunSettings& r) {
   r.ram_speed = s.Number("ram_speed_mm_per_s", Positive, "a ram speed > 0 in mm/s") * kMetresPerMm;
@@ -375,9 +406,13 @@ Case ParseCase(std::string_view text, const std::string& source_name,
   }
   for (const auto& [key, node] : root) {
     const std::string k(key.str());
-    if (k == "billet" || k == "dies" || k == "material" || k == "solver" || k == "run") continue;
+    if (k == "billet" || k == "dies" || k == "material" || k == "solver" || k == "run" ||
+        k == "thermal") {
+      continue;
+    }
     throw CaseError(At(source_name, key.source()) + "unknown key '" + k +
-                    "'; expected only the tables [billet], [dies], [material], [solver], [run]");
+                    "'; expected only the tables [billet], [dies], [material], [solver], "
+                    "[thermal], [run]");
   }
   const CaseText file{source_name, text};
   Case c;
@@ -401,6 +436,14 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                         "viscosity_quadratic", "min_jacobian", "max_jacobian",
                         "wave_speed_over_ram_speed"}),
                c.press);
+  }
+  if (const toml::table* t = TableOf(root, "thermal", false, file)) {
+    ReadThermal(Section(*t, "thermal", file,
+                        {"conductivity_W_per_m_K", "specific_heat_J_per_kg_K", "taylor_quinney",
+                         "top_die_temperature_C", "bottom_die_temperature_C",
+                         "ambient_temperature_C", "die_heat_transfer_W_per_m2_K",
+                         "air_heat_transfer_W_per_m2_K"}),
+                c.press);
   }
   ReadRun(Section(*TableOf(root, "run", true, file), "run", file,
                   {"ram_speed_mm_per_s", "end_reduction_percent", "end_stroke_mm",

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -171,6 +172,65 @@ TEST(PressModelLong, LoadConvergesWithResolutionAxisymmetric) {
   }
   EXPECT_LT(std::abs(loads[2] - loads[3]), std::abs(loads[0] - loads[3]) + 1e-9);
   EXPECT_NEAR(loads[2] / loads[3], 1.0, 2e-2);  // the default, 8 across, within 2 % of 12
+}
+
+
+// Heat in the press (issue 4): plastic heating, die chill, CVODE without allocation.
+PressConfig<double> HotAxialTest(int n) {
+  auto c = SeedAxialTest(n);
+  c.thermal.enabled = true;
+  c.thermal.material.conductivity = 150, c.thermal.material.specific_heat = 960;
+  c.thermal.material.density = 2810;
+  return c;
+}
+
+TEST(PressModelHeat, InsulatedBilletWarmsByTheTaylorQuinneyShareOfPlasticWork) {
+  // No die conductance, no convection: sum rho c V0 dT = beta W_p within 1 %.
+  PressModel<double, 2> press(HotAxialTest(4));
+  const double T0 = 673.15;
+  ASSERT_EQ(press.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight).status, StepStatus::kOk);
+  const auto out = press.Outputs();
+  double volume = 0;
+  for (double v : press.solver().model().volume) volume += v;
+  const double heat = 2810.0 * 960.0 * volume * (out.mean_temperature - T0);
+  std::printf("plastic work %.2f J, heat %.2f J, mean rise %.3f K\n", out.plastic_work, heat,
+              out.mean_temperature - T0);
+  EXPECT_GT(out.mean_temperature - T0, 1.0);
+  EXPECT_NEAR(heat / (0.9 * out.plastic_work), 1.0, 1e-2);
+}
+
+TEST(PressModelHeat, ColdDiesChillTheBilletFaces) {
+  // Dies at 200 C with h = 3000 W/m^2/K: the particles on the die faces end colder than the
+  // centre, and the billet loses heat.
+  auto config = HotAxialTest(4);
+  config.thermal.config.contact_conductance = 3000;
+  config.thermal.top_die_temperature = config.thermal.bottom_die_temperature = 473.15;
+  PressModel<double, 2> press(config);
+  press.AdvanceTo(2.0, 2.0 * kRamSpeed);
+  const auto& T = press.solver().state().temperature;
+  const auto& X = press.solver().model().position;
+  double face = 1e9, centre = 0;
+  for (std::size_t i = 0; i < T.size(); ++i) {
+    if (X[i][1] < 3.2e-3) face = std::min(face, T[i]);
+    if (std::abs(X[i][1] - kHeight / 2) < 3.2e-3) centre = std::max(centre, T[i]);
+  }
+  EXPECT_LT(face, centre - 5.0);
+  EXPECT_LT(press.Outputs().mean_temperature, 673.15);
+}
+
+TEST(PressModelHeat, CoupledStepWithCvodeMakesNoHeapAllocation) {
+  // One AdvanceTo over 0.5 s: the thermal step is 5x the diffusion limit, so CVODE takes it.
+  auto config = HotAxialTest(4);
+  config.thermal.config.contact_conductance = 3000;
+  config.thermal.top_die_temperature = config.thermal.bottom_die_temperature = 473.15;
+  PressModel<double, 2> press(config);
+  press.AdvanceTo(0.5, 0.5 * kRamSpeed);  // the first CVode call allocates
+  {
+    test::HeapGuard guard;
+    press.AdvanceTo(1.0, 1.0 * kRamSpeed);
+  }
+  EXPECT_EQ(press.thermal_report().path, ThermalPath::kCvode);
+  EXPECT_EQ(press.thermal_report().status, ThermalStatus::kOk);
 }
 
 }  // namespace

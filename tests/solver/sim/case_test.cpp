@@ -110,8 +110,8 @@ TEST(ReadCase, UnknownKeyIsNamedWithItsPosition) {
 }
 
 TEST(ReadCase, UnknownTableIsNamed) {
-  const std::string message = ErrorOf(kGood + "[thermal]\nconductivity_W_per_m_K = 140.0\n");
-  EXPECT_NE(message.find("case.toml:15:2: unknown key 'thermal'"), std::string::npos) << message;
+  const std::string message = ErrorOf(kGood + "[lubricant]\nviscosity_Pa_s = 1.0\n");
+  EXPECT_NE(message.find("case.toml:15:2: unknown key 'lubricant'"), std::string::npos) << message;
 }
 
 TEST(ReadCase, OutOfRangeValueIsNamedWithTheValueAndTheRange) {
@@ -208,6 +208,30 @@ TEST(ReadCase, MissingFileIsNamed) {
     EXPECT_NE(std::string(e.what()).find("no-such-case.toml: cannot open the file"),
               std::string::npos);
   }
+}
+
+}  // namespace
+}  // namespace forgetwin::sim
+
+namespace forgetwin::sim {
+namespace {
+
+TEST(ReadCaseThermal, ThermalTableSwitchesHeatOnInSiUnits) {
+  // The committed thermal case: die temperatures in K, coefficients as written (1e-12).
+  const Case c = ReadCase(std::filesystem::path(FORGETWIN_SOURCE_DIR) / "cases" /
+                          "axial-673K-2.54mm_s-table1-thermal.toml");
+  EXPECT_TRUE(c.press.thermal.enabled);
+  EXPECT_NEAR(c.press.thermal.top_die_temperature, 623.15, 1e-12);
+  EXPECT_NEAR(c.press.thermal.config.contact_conductance, 3000.0, 1e-12);
+  EXPECT_NEAR(c.press.thermal.material.conductivity, 150.0, 1e-12);
+  EXPECT_NEAR(c.press.thermal.material.density, 2810.0, 1e-12);
+  EXPECT_NEAR(c.press.material.taylor_quinney, 0.9, 1e-15);
+}
+
+TEST(ReadCaseThermal, WithoutTheTableTheBilletIsIsothermal) {
+  const Case c = ReadCase(std::filesystem::path(FORGETWIN_SOURCE_DIR) / "cases" /
+                          "axial-673K-2.54mm_s-table1.toml");
+  EXPECT_FALSE(c.press.thermal.enabled);
 }
 
 }  // namespace
