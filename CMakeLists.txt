@@ -11,7 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(FORGETWIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(FORGETWIN_OPENMP "Parallelise the solver's gather loops with OpenMP" OFF)
+option(FORGETWIN_BENCHMARKS "Build the Google Benchmark programs (and their bench-smoke tests)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ForgeTwinFlags)

@@ -6,8 +6,11 @@ target_compile_options(forgetwin_flags INTERFACE
   -march=x86-64-v2 -mtune=generic
   -ffp-contract=off -fno-fast-math)
 if(FORGETWIN_SANITIZE)
+  # -Wno-maybe-uninitialized: GCC 12 reports false positives inside <regex> and <functional>
+  # when instrumenting (GCC bug 105616); they would stop the build under -Werror.
   target_compile_options(forgetwin_flags INTERFACE
-    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+    -Wno-maybe-uninitialized)
   target_link_options(forgetwin_flags INTERFACE -fsanitize=address,undefined)
 endif()
 

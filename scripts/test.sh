@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The one test command: installs what is missing, then builds and tests ForgeTwin twice,
 #   1. the `release` preset (build/): every test except the label `long`;
-#   2. the `asan` preset (build-asan/, AddressSanitizer + UBSan): every test except `long` and
-#      `bench-smoke` (benchmarks under a sanitizer measure the sanitizer).
+#   2. the `asan` preset (build-asan/, AddressSanitizer + UBSan at -O1): the `unit` and
+#      `integration` tests. Not `verification`: those are long numerical runs (the oscillating
+#      plate alone takes over 10 minutes under the sanitizers) of the code the unit tests cover;
+#      not `bench-smoke` (a benchmark under a sanitizer measures the sanitizer), not `long`.
 # A configure or build failure stops at once; a test failure lets the other build's tests run, and
 # the script then exits non-zero. Each phase prints how long it took.
 set -euo pipefail
@@ -57,7 +59,7 @@ run_phase release-build configure_and_build release || fail release-build
 run_tests release '^long$'
 
 run_phase asan-build configure_and_build asan || fail asan-build
-run_tests asan '^(long|bench-smoke)$'
+run_tests asan '^(long|bench-smoke|verification)$'
 
 echo "=== summary"
 printf '%s\n' "${summaries[@]}"

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -26,11 +27,18 @@ ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet, DieContact 
       throw std::invalid_argument("billet: a 3-D press model cannot be axisymmetric");
     }
     p = MakeCylinder3D<S>(billet.radius, billet.height, dx, billet.model == BilletModel::kQuarter3D);
+    if (billet.model == BilletModel::kLateral3D) {
+      if (contact == DieContact::kSymmetryPlane) {
+        throw std::invalid_argument("billet: the lateral test needs penalty die contact");
+      }
+      // Axis along y, the circle in the x-z plane resting on the bottom die z = 0.
+      for (auto& x : p.position) x = Vec<S, 3>(x[0], x[2] - S(0.5) * billet.height, x[1] + billet.radius);
+    }
   }
   if (contact == DieContact::kSymmetryPlane) {
     p.mirror[Dim - 1] = true;  // the bottom die face z = 0
     p.top_mirror = true;       // the top die face z = H0
-    p.top_plane = billet.height;
+    p.top_plane = billet.DieGap();
   }
   return p;
 }
@@ -122,7 +130,7 @@ void PressModel<S, Dim>::SetUpHeat() {
     for (std::size_t i = 0; i < n; ++i) {
       const S zi = particles_.position[i][z], dx = particles_.spacing;
       const S face = Dim == 2 ? S(2) * Pi<S>() * particles_.position[i][0] * dx : dx * dx;
-      if (zi < dx || zi > config_.billet.height - dx) {
+      if (zi < dx || zi > config_.billet.DieGap() - dx) {
         die_face_[i] = zi < dx ? -1 : 1;
         heat_->contact_area()[i] = face;
         Vec<S, Dim> normal = Vec<S, Dim>::Zero();
@@ -146,7 +154,7 @@ void PressModel<S, Dim>::SetDieTemperatures(S top, S bottom) {
 template <typename S, int Dim>
 void PressModel<S, Dim>::Reset(S billet_temperature) {
   std::fill(heat_accumulated_.begin(), heat_accumulated_.end(), S(0));
-  solver_.SetTopPlane(config_.billet.height, S(0));
+  solver_.SetTopPlane(config_.billet.DieGap(), S(0));
   solver_.ResetToReference(billet_temperature);
   stroke_ = S(0);
   die_velocity_ = S(0);
@@ -179,7 +187,7 @@ void PressModel<S, Dim>::AddContactForces(const State<S, Dim>& state,
                                           std::vector<Vec<S, Dim>>& forces) {
   constexpr int z = Dim - 1;
   const S half = S(0.5) * particles_.spacing;
-  const S top = config_.billet.height - stroke_;
+  const S top = config_.billet.DieGap() - stroke_;
   const bool planes = config_.dies.contact == DieContact::kSymmetryPlane;
   auto normals = [&](std::size_t i, S& n_top, S& n_bottom) {
     if (planes) {
@@ -233,9 +241,10 @@ StepReport PressModel<S, Dim>::AdvanceTo(S t_end, S stroke_end) {
   const auto steps = static_cast<std::int64_t>(std::ceil((t_end - t0) / dt_));
   const S dt = (t_end - t0) / S(steps);
   die_velocity_ = (stroke_end - stroke0) / (t_end - t0);
+  if (solver_.state().steps == 0) StartInHomogeneousFlow();
   for (std::int64_t s = 1; s <= steps; ++s) {
     stroke_ = stroke0 + (stroke_end - stroke0) * S(s) / S(steps);
-    solver_.SetTopPlane(config_.billet.height - stroke_, -die_velocity_);
+    solver_.SetTopPlane(config_.billet.DieGap() - stroke_, -die_velocity_);
     report = solver_.Step(dt, [this](const State<S, Dim>& st, std::vector<Vec<S, Dim>>& f) {
       AddContactForces(st, f);
     });
@@ -282,11 +291,47 @@ PressOutputs<S> PressModel<S, Dim>::Outputs() const {
   out.mean_plastic_strain = strain / volume;
   out.mean_temperature = temperature / volume;
   out.contact_radius = contact_radius_;
-  const S H0 = config_.billet.height, H = H0 - stroke_;
+  const S H0 = config_.billet.DieGap(), H = H0 - stroke_;
   out.true_strain = std::log(H0 / H);
   const S A0 = Pi<S>() * config_.billet.radius * config_.billet.radius;
   out.true_stress = out.load_top / (A0 * H0 / H);
   return out;
+}
+
+// A billet at rest hit by a die at full speed rings in its lowest mode, which the mass scaling
+// makes slow (tens of ms) and loud (tens of kN). It starts instead in the homogeneous upsetting
+// flow the die is about to impose: v_z = -v_die z / H0 and, incompressible, a radial
+// v_die r / (2 H0). (Not for the lateral test, whose flow is not homogeneous.)
+template <typename S, int Dim>
+void PressModel<S, Dim>::StartInHomogeneousFlow() {
+  if (config_.billet.model == BilletModel::kLateral3D || die_velocity_ == S(0)) return;
+  const S rate = die_velocity_ / config_.billet.height;  // [1/s]
+  solver_.SetTopPlane(config_.billet.height - stroke_, -die_velocity_);
+  solver_.SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
+                          [rate](const Vec<S, Dim>& X) {
+                            Vec<S, Dim> v = (S(0.5) * rate) * X;
+                            v[Dim - 1] = -rate * X[Dim - 1];
+                            return v;
+                          });
+}
+
+template <typename S, int Dim>
+S PressModel<S, Dim>::MaxNearestNeighbourRatio() const {
+  const auto& m = solver_.model();
+  const auto& x = solver_.state().x;
+  S worst = S(0);
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    S current = std::numeric_limits<S>::max(), initial = std::numeric_limits<S>::max();
+    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
+      if (m.pair_sign[p] != Vec<S, Dim>::Ones() || m.pair_offset_unit[p] != Vec<S, Dim>::Zero()) {
+        continue;  // images are not neighbours
+      }
+      current = std::min(current, (x[static_cast<std::size_t>(m.pair_j[p])] - x[i]).norm());
+      initial = std::min(initial, m.pair_dX[p].norm());
+    }
+    if (initial < std::numeric_limits<S>::max()) worst = std::max(worst, current / initial);
+  }
+  return worst;
 }
 
 template class PressModel<float, 2>;

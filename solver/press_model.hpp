@@ -16,13 +16,17 @@
 
 namespace forgetwin::solver {
 
-enum class BilletModel : std::uint8_t { kAxisymmetric, kFull3D, kQuarter3D };
+// kLateral3D: the seed's lateral test (Section 6.2), the cylinder lying on its side (axis along
+// y) between the dies, so the die gap is its diameter; needs penalty contact.
+enum class BilletModel : std::uint8_t { kAxisymmetric, kFull3D, kQuarter3D, kLateral3D };
 
 template <typename S>
 struct BilletConfig {
   BilletModel model = BilletModel::kAxisymmetric;
   S radius = S(12.7e-3);  // R0 [m]
-  S height = S(25.4e-3);  // H0 [m]
+  S height = S(25.4e-3);  // H0 [m]; the cylinder's length for kLateral3D
+  // The initial die gap [m]: the height, or the diameter for the lateral test.
+  S DieGap() const { return model == BilletModel::kLateral3D ? S(2) * radius : height; }
   int particles_across_radius = 8;  // dx = R0 / n
 };
 
@@ -112,6 +116,9 @@ class PressModel {
   void Reset(S billet_temperature);
 
   PressOutputs<S> Outputs() const;
+  // Numerical fracture check (seed 6.2): the largest ratio over particles of the current to the
+  // initial nearest-neighbour distance [-] (1 for a rigid motion; large where particles part).
+  S MaxNearestNeighbourRatio() const;
 
  private:
   void AddContactForces(const State<S, Dim>& state, std::vector<Vec<S, Dim>>& forces);
@@ -136,6 +143,7 @@ class PressModel {
   std::vector<S> heat_source_;  // mean source over the interval [W/m^3]
   ThermalReport thermal_report_;
   void SetUpHeat();
+  void StartInHomogeneousFlow();
 };
 
 // The reference particles of a billet model (the bottom face on z = 0); with symmetry-plane

@@ -5,6 +5,7 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_spgmr.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -102,11 +103,16 @@ R KNorm(const Vec<R, Dim>& g, const Mat<R, Dim>& k) {
 
 const char* ToString(ThermalStatus status) {
   switch (status) {
-    case ThermalStatus::kOk: return "ok";
-    case ThermalStatus::kBadInput: return "array size differs from the particle count, or dt < 0";
-    case ThermalStatus::kNonFinite: return "non-finite temperature, source or F, or det F <= 0";
-    case ThermalStatus::kTemperatureOutOfRange: return "temperature outside the material's range";
-    case ThermalStatus::kCvodeFailure: return "CVODE failed";
+    case ThermalStatus::kOk:
+      return "ok";
+    case ThermalStatus::kBadInput:
+      return "array size differs from the particle count, or dt < 0";
+    case ThermalStatus::kNonFinite:
+      return "non-finite temperature, source or F, or det F <= 0";
+    case ThermalStatus::kTemperatureOutOfRange:
+      return "temperature outside the material's range";
+    case ThermalStatus::kCvodeFailure:
+      return "CVODE failed";
   }
   return "unknown";
 }
@@ -142,8 +148,8 @@ struct HeatConduction<S, Dim>::Cvode {
   }
 
   // Jacobi preconditioner: P = diag(I - gamma J), J_ii = -D_i with frozen coefficients.
-  static int PrecSetup(sunrealtype, N_Vector y, N_Vector, sunbooleantype jok,
-                       sunbooleantype* jcur, sunrealtype gamma, void* data) {
+  static int PrecSetup(sunrealtype, N_Vector y, N_Vector, sunbooleantype jok, sunbooleantype* jcur,
+                       sunrealtype gamma, void* data) {
     auto* self = static_cast<HeatConduction*>(data);
     if (!jok) {
       self->template UpdateProperties<double>(N_VGetArrayPointer(y), self->ws_cvode_);
@@ -161,7 +167,8 @@ struct HeatConduction<S, Dim>::Cvode {
     const auto* self = static_cast<const HeatConduction*>(data);
     const double* rv = N_VGetArrayPointer(r);
     double* zv = N_VGetArrayPointer(z);
-    for (std::size_t i = 0; i < self->precond_.size(); ++i) zv[i] = rv[i] / self->precond_[i];
+    for (std::size_t i = 0; i < self->precond_.size(); ++i)
+      zv[i] = rv[i] / self->precond_[i];
     return 0;
   }
 };
@@ -185,8 +192,7 @@ HeatConduction<S, Dim>::HeatConduction(const ReferenceModel<S, Dim>& model,
   const auto& m = material;
   Require(model.size() > 0, "model particle count", double(model.size()), "> 0");
   Require(m.conductivity > S(0), "material conductivity", double(m.conductivity), "> 0 W/m/K");
-  Require(m.specific_heat > S(0), "material specific_heat", double(m.specific_heat),
-          "> 0 J/kg/K");
+  Require(m.specific_heat > S(0), "material specific_heat", double(m.specific_heat), "> 0 J/kg/K");
   Require(m.density > S(0), "material density", double(m.density), "> 0 kg/m^3");
   Require(m.min_temperature > S(0) && m.min_temperature < m.max_temperature,
           "material min_temperature", double(m.min_temperature), "in (0 K, max_temperature)");
@@ -216,13 +222,15 @@ HeatConduction<S, Dim>::HeatConduction(const ReferenceModel<S, Dim>& model,
           "config ambient_temperature", double(c.ambient_temperature), "> 0 K");
   Require(c.surface_depth_over_dx >= S(0), "config surface_depth_over_dx",
           double(c.surface_depth_over_dx), ">= 0");
+  Require(c.refresh_strain >= S(0), "config refresh_strain", double(c.refresh_strain), ">= 0");
 
   // The lattice moment Q (Eqs. in the header): diagonal block D and off-diagonal factor m22.
   S cell = S(0);  // mean cell measure [m^Dim]; uniform on the lattices of particles.hpp
-  for (const S v : model.measure) cell += v;
+  for (const S v : model.measure)
+    cell += v;
   cell /= S(model.size());
-  const auto [m4, m22] = LatticeMoments<S, Dim>(model.kernel.type, model.smoothing_length,
-                                                model.spacing, cell);
+  const auto [m4, m22] =
+      LatticeMoments<S, Dim>(model.kernel.type, model.smoothing_length, model.spacing, cell);
   Mat<S, Dim> d = Mat<S, Dim>::Constant(S(0.5) * m22);
   d.diagonal().setConstant(S(0.5) * m4);
   q_inverse_diag_ = d.inverse();
@@ -239,7 +247,8 @@ HeatConduction<S, Dim>::HeatConduction(const ReferenceModel<S, Dim>& model,
       const S dwdr = -KernelDwDr<S, Dim>(model.kernel.type, r, model.smoothing_length);
       S omega = S(0.5) * (model.volume[i] * model.measure[j] + model.volume[j] * model.measure[i]);
       if (model.geometry == Geometry::kAxisymmetric) {
-        const S r_mid = S(0.5) * (model.position[i][0] + model.pair_sign[p][0] * model.position[j][0]);
+        const S r_mid =
+            S(0.5) * (model.position[i][0] + model.pair_sign[p][0] * model.position[j][0]);
         omega = S(2) * Pi<S>() * std::abs(r_mid) * model.measure[i] * model.measure[j];
       }
       pair_omega_[p] = omega * dwdr / (r * r * r);
@@ -263,6 +272,7 @@ HeatConduction<S, Dim>::HeatConduction(const ReferenceModel<S, Dim>& model,
   coeff_.k_hat_max.assign(n, S(0));
   coeff_.pair_b.assign(model.pair_count(), S(0));
   coeff_.pair_b_rev.assign(model.pair_count(), S(0));
+  coeff_f_.assign(n, Mat3<S>::Identity());
   ws_.Resize(n);
   rate_.assign(n, S(0));
   ws_cvode_.Resize(n);
@@ -278,9 +288,9 @@ HeatConduction<S, Dim>::HeatConduction(const ReferenceModel<S, Dim>& model,
   cv.memory = CVodeCreate(CV_BDF, cv.context);
   if (cv.memory == nullptr) RequireCvode(-1, "CVodeCreate");
   RequireCvode(CVodeInit(cv.memory, &Cvode::Rhs, 0.0, cv.y), "CVodeInit");
-  RequireCvode(CVodeSStolerances(cv.memory, double(c.relative_tolerance),
-                                 double(c.absolute_tolerance)),
-               "CVodeSStolerances");
+  RequireCvode(
+      CVodeSStolerances(cv.memory, double(c.relative_tolerance), double(c.absolute_tolerance)),
+      "CVodeSStolerances");
   RequireCvode(CVodeSetUserData(cv.memory, this), "CVodeSetUserData");
   RequireCvode(CVodeSetErrHandlerFn(cv.memory, &Cvode::SilentErrors, &cv), "CVodeSetErrHandlerFn");
   cv.linear_solver = SUNLinSol_SPGMR(cv.y, SUN_PREC_LEFT, 0, cv.context);
@@ -328,7 +338,8 @@ void HeatConduction<S, Dim>::BuildGhosts() {
       // is X_i + mid.
       auto add = [&](const Vec<S, Dim>& ghost, const Vec<S, Dim>& mid, S factor) {
         const S r = ghost.norm();
-        if (r < support) moment += factor * GhostWeight(i, j, ghost, mid) * ghost * ghost.transpose();
+        if (r < support)
+          moment += factor * GhostWeight(i, j, ghost, mid) * ghost * ghost.transpose();
       };
       std::array<int, Dim> shared{};  // per axis: +1 / -1 if that free face is shared, else 0
       for (int a = 0; a < Dim; ++a) {
@@ -395,11 +406,13 @@ void HeatConduction<S, Dim>::WarmUpCvode() {
   const S t0 = std::clamp(material_.reference_temperature, material_.min_temperature,
                           material_.max_temperature);
   const S span = S(0.01) * (material_.max_temperature - material_.min_temperature);
-  for (std::size_t i = 0; i < n; ++i) t[i] = t0 + span * S(i % 2 == 0 ? 1 : -1) * S(0.5);
+  for (std::size_t i = 0; i < n; ++i)
+    t[i] = t0 + span * S(i % 2 == 0 ? 1 : -1) * S(0.5);
   UpdateCoefficients(identity);
   source_ = zero.data();
   const double horizon = 20.0 * double(Limit(t.data()));
-  for (std::size_t i = 0; i < n; ++i) cvode_->state[i] = double(t[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    cvode_->state[i] = double(t[i]);
   RequireCvode(CVodeReInit(cvode_->memory, 0.0, cvode_->y), "CVodeReInit (warm-up)");
   RequireCvode(CVodeSetStopTime(cvode_->memory, horizon), "CVodeSetStopTime (warm-up)");
   double reached = 0;
@@ -420,23 +433,35 @@ Mat<S, Dim> HeatConduction<S, Dim>::ApplyQInverse(const Mat<S, Dim>& k) const {
 }
 
 // K0 / k = J C^-1 (in-plane block) split into the direct part, kept as M(K_d) / k, and the
-// excess K_a / k for the two-first-derivative form (header: "Strong anisotropy").
+// excess K_a / k for the two-first-derivative form (header: "Strong anisotropy"). theta = 1
+// (K_d = K0) exactly when M(K0) >= (c lambda / 2) I; that is tested first with one Cholesky
+// factorisation against lambda_u = min diag(K0) >= lambda, so that the eigenvalue solves run only
+// for strongly anisotropic particles. lambda_max (for Eq. 25) is bounded by the largest absolute
+// row sum, exact for a diagonal K0.
 template <typename S, int Dim>
 void HeatConduction<S, Dim>::SplitConductivity(std::size_t i, const Mat3<S>& F) const {
   const Mat<S, Dim> f = F.template topLeftCorner<Dim, Dim>();
   const Mat<S, Dim> k_hat = F.determinant() * (f.transpose() * f).inverse();
+  coeff_.k_hat_max[i] = k_hat.cwiseAbs().rowwise().sum().maxCoeff();
+  const Mat<S, Dim> m_full = ApplyQInverse(k_hat);
+  const S lambda_upper = k_hat.diagonal().minCoeff();
+  const Mat<S, Dim> margin =
+      m_full - S(0.5) * isotropic_factor_ * lambda_upper * Mat<S, Dim>::Identity();
+  if (Eigen::LLT<Mat<S, Dim>>(margin).info() == Eigen::Success) {
+    coeff_.m_hat[i] = m_full;
+    coeff_.excess_hat[i].setZero();
+    return;
+  }
   Eigen::SelfAdjointEigenSolver<Mat<S, Dim>> eig;
   eig.computeDirect(k_hat, Eigen::EigenvaluesOnly);
   const S lambda = eig.eigenvalues()[0];
-  coeff_.k_hat_max[i] = eig.eigenvalues()[Dim - 1];
   const Mat<S, Dim> excess = k_hat - lambda * Mat<S, Dim>::Identity();
   const Mat<S, Dim> b = ApplyQInverse(excess);
   eig.computeDirect(b, Eigen::EigenvaluesOnly);
   const S floor = isotropic_factor_ * lambda;  // M(lambda I) = floor I
   // Keep M(K_d) >= floor / 2 so that every pair weight stays positive.
-  const S theta = eig.eigenvalues()[0] < -S(0.5) * floor
-                      ? S(0.5) * floor / -eig.eigenvalues()[0]
-                      : S(1);
+  const S theta =
+      eig.eigenvalues()[0] < -S(0.5) * floor ? S(0.5) * floor / -eig.eigenvalues()[0] : S(1);
   coeff_.m_hat[i] = floor * Mat<S, Dim>::Identity() + theta * b;
   coeff_.excess_hat[i] = (S(1) - theta) * excess;
   if (theta < S(1)) coeff_.two_hop = true;
@@ -444,9 +469,18 @@ void HeatConduction<S, Dim>::SplitConductivity(std::size_t i, const Mat3<S>& F) 
 
 template <typename S, int Dim>
 void HeatConduction<S, Dim>::UpdateCoefficients(const std::vector<Mat3<S>>& F) const {
+  MapBoundary(F);  // the boundary follows F at every call; it is cheap
+  bool fresh = coeff_valid_;
+  for (std::size_t i = 0; i < size() && fresh; ++i) {
+    fresh = (F[i] - coeff_f_[i]).cwiseAbs().maxCoeff() <= config_.refresh_strain;
+  }
+  if (fresh) return;
+  std::copy(F.begin(), F.end(), coeff_f_.begin());
+  coeff_valid_ = true;
   const auto& m = model_;
   coeff_.two_hop = false;
-  for (std::size_t i = 0; i < size(); ++i) SplitConductivity(i, F[i]);
+  for (std::size_t i = 0; i < size(); ++i)
+    SplitConductivity(i, F[i]);
   for (std::size_t i = 0; i < size(); ++i) {
     for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
       const Vec<S, Dim>& x = m.pair_dX[p];
@@ -462,7 +496,6 @@ void HeatConduction<S, Dim>::UpdateCoefficients(const std::vector<Mat3<S>>& F) c
   for (std::size_t p = 0; p < m.pair_count(); ++p) {
     coeff_.pair_b_rev[p] = coeff_.pair_b[m.pair_reverse[p]];
   }
-  MapBoundary(F);
 }
 
 // Reference boundary areas and surface depths to the current configuration (Nanson).
@@ -595,7 +628,8 @@ void HeatConduction<S, Dim>::Diagonal(Workspace<R>& ws, R* diagonal) const {
       d += ws.conductivity[i] * R(coeff_.pair_b[p]) + ws.conductivity[j] * R(coeff_.pair_b_rev[p]);
       if (coeff_.two_hop && j != i) {
         const Vec<R, Dim> g = m.pair_g_rev[p].template cast<R>();
-        d += R(m.volume[j]) * ws.conductivity[j] * g.dot(coeff_.excess_hat[j].template cast<R>() * g);
+        d += R(m.volume[j]) * ws.conductivity[j] *
+             g.dot(coeff_.excess_hat[j].template cast<R>() * g);
       }
     }
     if (coeff_.two_hop) {
@@ -636,8 +670,8 @@ R HeatConduction<S, Dim>::GershgorinRate(Workspace<R>& ws) const {
         self += KNorm<R, Dim>(m.pair_g[p].template cast<R>(), ki);
       } else {
         const Mat<R, Dim> kj = ws.conductivity[j] * coeff_.excess_hat[j].template cast<R>();
-        row += R(m.volume[j]) * KNorm<R, Dim>(m.pair_g_rev[p].template cast<R>(), kj) *
-               ws.norm_sum[j];
+        row +=
+            R(m.volume[j]) * KNorm<R, Dim>(m.pair_g_rev[p].template cast<R>(), kj) * ws.norm_sum[j];
       }
     }
     if (coeff_.two_hop) row += R(m.volume[i]) * self * ws.norm_sum[i];
@@ -684,8 +718,8 @@ ThermalStatus HeatConduction<S, Dim>::HeatingRate(const std::vector<Mat3<S>>& F,
   if (rate.size() != size()) return ThermalStatus::kBadInput;
   UpdateCoefficients(F);
   source_ = source.data();
-  status = Rate(temperature.data(), rate.data(), ws_) ? ThermalStatus::kOk
-                                                      : ThermalStatus::kNonFinite;
+  status =
+      Rate(temperature.data(), rate.data(), ws_) ? ThermalStatus::kOk : ThermalStatus::kNonFinite;
   source_ = nullptr;
   return status;
 }
@@ -743,7 +777,8 @@ ThermalReport HeatConduction<S, Dim>::AdvanceExplicit(S dt, S limit, std::vector
       report.status = status == ThermalStatus::kOk ? ThermalStatus::kNonFinite : status;
       return report;
     }
-    for (std::size_t i = 0; i < size(); ++i) temperature[i] += sub_dt * rate_[i];  // Eq. 23
+    for (std::size_t i = 0; i < size(); ++i)
+      temperature[i] += sub_dt * rate_[i];  // Eq. 23
   }
   report.status = TemperatureStatus(temperature);
   return report;
@@ -777,7 +812,8 @@ ThermalReport HeatConduction<S, Dim>::AdvanceCvode(S dt, std::vector<S>& tempera
   auto& cv = *cvode_;
   report.reinitialised = NeedsReinit(temperature);
   if (report.reinitialised) {
-    for (std::size_t i = 0; i < size(); ++i) cv.state[i] = double(temperature[i]);
+    for (std::size_t i = 0; i < size(); ++i)
+      cv.state[i] = double(temperature[i]);
     report.cvode_flag = CVodeReInit(cv.memory, time_, cv.y);
   }
   const double t_end = time_ + double(dt);
@@ -785,7 +821,8 @@ ThermalReport HeatConduction<S, Dim>::AdvanceCvode(S dt, std::vector<S>& tempera
   long before = 0, after = 0;
   CVodeGetNumSteps(cv.memory, &before);
   double reached = time_;
-  if (report.cvode_flag >= 0) report.cvode_flag = CVode(cv.memory, t_end, cv.y, &reached, CV_NORMAL);
+  if (report.cvode_flag >= 0)
+    report.cvode_flag = CVode(cv.memory, t_end, cv.y, &reached, CV_NORMAL);
   CVodeGetNumSteps(cv.memory, &after);
   report.steps = after - before;
   if (report.cvode_flag < 0) {
@@ -793,7 +830,8 @@ ThermalReport HeatConduction<S, Dim>::AdvanceCvode(S dt, std::vector<S>& tempera
     cvode_current_ = false;
     return report;
   }
-  for (std::size_t i = 0; i < size(); ++i) temperature[i] = static_cast<S>(cv.state[i]);
+  for (std::size_t i = 0; i < size(); ++i)
+    temperature[i] = static_cast<S>(cv.state[i]);
   time_ = t_end;
   cvode_current_ = true;
   return report;
@@ -809,7 +847,8 @@ S HeatConduction<S, Dim>::TotalHeat(const std::vector<S>& temperature) const {
   const S base = primitive(-mat.reference_temperature);
   S total = S(0);
   for (std::size_t i = 0; i < size() && i < temperature.size(); ++i) {
-    total += model_.volume[i] * rho_c * (primitive(temperature[i] - mat.reference_temperature) - base);
+    total +=
+        model_.volume[i] * rho_c * (primitive(temperature[i] - mat.reference_temperature) - base);
   }
   return total;
 }
@@ -836,7 +875,7 @@ SurfaceFaces<S, Dim> FindSurfaceFaces(const ReferenceModel<S, Dim>& model, Surfa
         const int f = SurfaceFaces<S, Dim>::Face(a, positive);
         const bool is_free = (free[i] >> f) & 1, is_plane = (plane[i] >> f) & 1;
         if (!is_free && !is_plane) continue;  // an interior face
-        S area = Dim == 3 ? dx * dx : dx;  // plane strain: unit thickness [1 m]
+        S area = Dim == 3 ? dx * dx : dx;     // plane strain: unit thickness [1 m]
         if (model.geometry == Geometry::kAxisymmetric) {
           const S r = a == 0 ? x[0] + (positive ? S(0.5) : S(-0.5)) * dx : x[0];
           area = S(2) * Pi<S>() * std::abs(r) * dx;

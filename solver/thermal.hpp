@@ -25,8 +25,22 @@
 // lattice neighbourhood (Q : M = 1/2 sum_j V_j |W'| r e (x) e (e.M.e)), which reduces to Espanol &
 // Revenga for an isotropic moment and to Brookshaw with the lattice normalisation 2 k / mu for
 // isotropic K. The form is exact for quadratic fields on the interior lattice, i.e. second-order
-// accurate there (a test checks it), and stays first-order at free surfaces where neighbours are
-// missing (it conducts about 20 % less along a free surface row in 2-D).
+// accurate there (a test checks it).
+//
+// Free surfaces. A particle at an insulated free surface exchanges heat only with the neighbours
+// it has, so it gains or loses nothing through the missing ones (the pair form conserves heat by
+// construction). But the missing pairs also carried heat along the surface and across the first
+// interface below it: a free row conducts 15-20 % less along the face, and the first interface
+// 3 % less across it (2-D, h = 1.2 dx), which cost 1-2 % of the jump in the erf test and 1 % of
+// the rise in the axisymmetric steady state. At the free faces of the lattice we therefore
+// complete the missing pairs with mirror ghosts, added to existing pairs (BuildGhosts() in
+// thermal.cpp): along the face with the even ghost (exact for fields varying along the face,
+// tested), across it with twice the missing pair's conductance (exact for a profile linear across
+// the face, i.e. the heat flux of a held or cooled face). The completion covers the pairs that
+// reach one row beyond the face: all missing pairs for h = 1.05 dx in 3-D, all but 0.1 % of the
+// moment for h = 1.2 dx in 2-D. Symmetry planes and the axis need no completion: their images are
+// real pairs (a die modelled as a mirror plane is insulating for conduction; its contact exchange
+// goes through contact_area on the plane faces, see FindSurfaceFaces).
 //
 // Conservation: w_p = k_i b_p + k_j b_rev(p) with b_p = 1/2 omega_p e.M_i.e is symmetric, so the
 // pair flux w_p (T_j - T_i) is antisymmetric and sum_i C_i dT_i/dt = boundary + sources exactly;
@@ -38,30 +52,37 @@
 //
 // Strong anisotropy: e.M.e is negative in some directions once K is anisotropic beyond about
 // 2.3-4 (lattice dependent), and negative pair weights make the direct form unstable (Biriukov &
-// Price, MNRAS 483, 2019). Forging reaches that (a 50 % upset gives a ratio of about 8). We split
-// K0 = K_d + K_a per particle: K_d = lambda I + theta (K0 - lambda I), lambda = min eigenvalue,
-// theta in [0, 1] the largest value keeping M(K_d) >= (lambda c / 2) I (all pair weights positive,
-// the checkerboard mode damped); the excess K_a = (1 - theta)(K0 - lambda I) >= 0 is conducted by
-// the two-first-derivative form that Biriukov & Price show stable:
+// Price 2019, MNRAS, arXiv:1812.04006). Forging reaches that (a 50 % upset gives a ratio of about
+// 8). We split K0 = K_d + K_a per particle: K_d = lambda I + theta (K0 - lambda I), lambda = min
+// eigenvalue, theta in [0, 1] the largest value keeping M(K_d) >= (lambda c / 2) I (all pair
+// weights positive, the checkerboard mode damped); the excess K_a = (1 - theta)(K0 - lambda I) >= 0
+// is conducted by the two-first-derivative form that Biriukov & Price show stable:
 //   H_i = -d/dT_i [1/2 sum_k V0_k G_k . K_a,k G_k],   G_k = sum_p (T_j - T_k) g_p,
 // negative semi-definite and conservative by construction. For isotropic and mildly anisotropic
 // conductivity theta = 1 and H = 0.
 //
 // Time integration over one mechanical step dt. Explicit forward Euler (Eqs. 23-24) when
 // dt <= safety x dt_T; dt_T is the smaller of Eq. 25, dr_min^2 / (2 alpha_max) with alpha_max
-// from the largest eigenvalue of K0 / (rho c), and of the stability bound of the discrete operator
-// by Gershgorin, min_i 2 C_i / sum_j |L_ij| (the diagonal alone, C_i / |L_ii|, is the same bound
-// for the direct form; on these lattices the operator bound is the smaller, by 2-3x). Otherwise
-// CVODE (BDF, SPGMR with a Jacobi preconditioner) integrates [t, t + dt] to the configured
-// tolerances. CVODE's context, memory, vectors and linear solver are made once in the constructor,
-// where one warm-up integration also makes CVODE's first-call allocations; Advance() allocates
-// nothing on either path (tested).
+// from the largest eigenvalue of K0 / (rho c) (bounded by its row sums), and of the stability bound
+// of the discrete operator by Gershgorin, min_i 2 C_i / sum_j |L_ij| (the diagonal alone, C_i /
+// |L_ii|, is the same bound for the direct form, whose off-diagonal row sum equals the diagonal).
+// On the lattices here the operator bound is the smaller (1.5x on the 2-D lattice with h = 1.2 dx):
+// Eq. 25 alone would be unstable. The two-hop part enters the bound through Cauchy-Schwarz.
+// Otherwise CVODE (BDF, SPGMR with a Jacobi preconditioner) integrates [t, t + dt] to the
+// configured tolerances. CVODE's context, memory, vectors and linear solver are made once in the
+// constructor, where one warm-up integration also makes CVODE's first-call allocations; Advance()
+// allocates nothing on either path (tested).
 //
 // CVODE re-initialisation: the right-hand side changes with F, the source and the boundary every
-// mechanical step, but CVODE's error control follows such changes; re-initialising restarts BDF at
-// order 1 with a tiny step. ReinitPolicy::kWhenStateChanged (default) re-initialises only when the
+// mechanical step (held constant over the step; CVodeSetStopTime keeps CVODE from stepping past
+// it), and CVODE's error control follows such changes; re-initialising restarts BDF at order 1
+// with a tiny step. ReinitPolicy::kWhenStateChanged (default) re-initialises only when the
 // temperatures handed in differ from CVODE's last output (changed from outside, or an explicit
-// step came between) -- see thermal_test.cpp for the measured step counts of both policies.
+// step came between). Measured on the axisymmetric billet with dies at 100 dt_T per step: 2202
+// vs 2889 CVODE steps over 200 steps with F changing every step, 362 vs 870 without, the same
+// accuracy against an explicit run (5e-3 K), also when the die contact and die temperature jump
+// (thermal_test.cpp). Every advance (kEveryAdvance) makes Advance() a pure function of its
+// inputs, at 1.3-2.4x the cost; both are deterministic.
 //
 // Lifetime: HeatConduction keeps a reference to the model, which must outlive it.
 #pragma once
@@ -83,18 +104,22 @@ namespace forgetwin::solver {
 // max_temperature] (checked); Advance() reports temperatures outside that range.
 template <typename S>
 struct ThermalMaterial {
-  S conductivity = S(150);          // k0 [W/m/K] (7075 at 400 C)
-  S conductivity_slope = S(0);      // k_slope [1/K]
-  S specific_heat = S(960);         // c0 [J/kg/K]
-  S specific_heat_slope = S(0);     // c_slope [1/K]
-  S density = S(2810);              // rho0 [kg/m^3]
-  S density_slope = S(0);           // rho_slope [1/K]
+  S conductivity = S(150);              // k0 [W/m/K] (7075 at 400 C)
+  S conductivity_slope = S(0);          // k_slope [1/K]
+  S specific_heat = S(960);             // c0 [J/kg/K]
+  S specific_heat_slope = S(0);         // c_slope [1/K]
+  S density = S(2810);                  // rho0 [kg/m^3]
+  S density_slope = S(0);               // rho_slope [1/K]
   S reference_temperature = S(673.15);  // T_ref [K]
-  S min_temperature = S(200);       // lower end of the validity range [K]
-  S max_temperature = S(1500);      // upper end [K]
+  S min_temperature = S(200);           // lower end of the validity range [K]
+  S max_temperature = S(1500);          // upper end [K]
 
-  S Conductivity(S t) const { return conductivity * (S(1) + conductivity_slope * (t - reference_temperature)); }
-  S SpecificHeat(S t) const { return specific_heat * (S(1) + specific_heat_slope * (t - reference_temperature)); }
+  S Conductivity(S t) const {
+    return conductivity * (S(1) + conductivity_slope * (t - reference_temperature));
+  }
+  S SpecificHeat(S t) const {
+    return specific_heat * (S(1) + specific_heat_slope * (t - reference_temperature));
+  }
   S Density(S t) const { return density * (S(1) + density_slope * (t - reference_temperature)); }
 };
 
@@ -127,25 +152,31 @@ struct ThermalConfig {
   // that a very large h holds the face, not the particle half a cell inside, at the die
   // temperature. 0 gives the plain h A (T_b - T_i).
   S surface_depth_over_dx = S(0.5);
+  // The pair coefficients (K0 = J C^-1 k pulled back, the split, the ghosts) are recomputed when
+  // some component of F has moved by more than this since they were last computed [-]; between
+  // refreshes they lag F by at most this strain (O(1e-4) relative in the conductivity). In the
+  // coupled explicit solver F moves by ~1e-6 per step, so most steps skip the recomputation,
+  // about half the cost of an explicit Advance(). 0 recomputes whenever F changes at all.
+  S refresh_strain = S(1e-4);
 };
 
 enum class ThermalStatus : std::uint8_t {
   kOk = 0,
-  kBadInput,                // array sizes differ from the particle count, or dt < 0
-  kNonFinite,               // a NaN or Inf in T, F or the source, or det F <= 0
-  kTemperatureOutOfRange,   // a temperature outside the material's validity range
-  kCvodeFailure,            // CVODE returned an error (cvode_flag says which)
+  kBadInput,               // array sizes differ from the particle count, or dt < 0
+  kNonFinite,              // a NaN or Inf in T, F or the source, or det F <= 0
+  kTemperatureOutOfRange,  // a temperature outside the material's validity range
+  kCvodeFailure,           // CVODE returned an error (cvode_flag says which)
 };
 
 const char* ToString(ThermalStatus status);
 
 struct ThermalReport {
   ThermalPath path = ThermalPath::kExplicit;
-  long steps = 0;               // explicit sub-steps, or CVODE internal steps in this Advance()
+  long steps = 0;  // explicit sub-steps, or CVODE internal steps in this Advance()
   ThermalStatus status = ThermalStatus::kOk;
-  int cvode_flag = 0;           // CVODE's return flag (CV_SUCCESS = 0 or CV_TSTOP_RETURN = 1 if ok)
-  bool reinitialised = false;   // CVodeReInit was called
-  double diffusion_limit = 0;   // dt_T [s] at the start of the step
+  int cvode_flag = 0;          // CVODE's return flag (CV_SUCCESS = 0 or CV_TSTOP_RETURN = 1 if ok)
+  bool reinitialised = false;  // CVodeReInit was called
+  double diffusion_limit = 0;  // dt_T [s] at the start of the step
 };
 
 template <typename S, int Dim>
@@ -165,8 +196,8 @@ class HeatConduction {
                         std::vector<S>& temperature);
 
   // dt_T [s]: the smaller of Eq. 25 and the discrete operator's stability bound, for these F and
-  // temperatures, boundary included. Allocation-free; it uses the coefficient scratch space that
-  // Advance() recomputes at every call.
+  // temperatures, boundary included; 0 if an array size differs from the particle count.
+  // Allocation-free; it uses the coefficient scratch space that Advance() recomputes every call.
   S DiffusionLimit(const std::vector<Mat3<S>>& F, const std::vector<S>& temperature) const;
 
   // Enthalpy sum_i V0_i int_0^T_i rho c dT [J]: sum rho c V0 T for constant properties, and the
@@ -203,17 +234,17 @@ class HeatConduction {
  private:
   struct Cvode;  // SUNDIALS objects and callbacks (thermal.cpp), made once
   template <typename R>
-  struct Workspace {  // per-particle scratch for rate evaluations in arithmetic R
+  struct Workspace {                // per-particle scratch for rate evaluations in arithmetic R
     std::vector<R> conductivity;    // k(T_i) [W/m/K]
     std::vector<R> capacity;        // C_i [J/K]
     std::vector<R> norm_sum;        // sum_p |g_p|_{K_a,i}: Gershgorin bound of the two-hop part
     std::vector<Vec<R, Dim>> flux;  // V0_i K_a,i G_i [W m]
     void Resize(std::size_t n);
   };
-  struct Coefficients {  // per F: the geometric factors per unit conductivity
+  struct Coefficients {                   // per F: the geometric factors per unit conductivity
     std::vector<Mat<S, Dim>> m_hat;       // M(K_d) / k = Q^-1 K_d / k [-]
     std::vector<Mat<S, Dim>> excess_hat;  // K_a / k [-]
-    std::vector<S> k_hat_max;             // largest eigenvalue of k_hat [-]
+    std::vector<S> k_hat_max;             // bound on the largest eigenvalue of J C^-1 [-]
     std::vector<S> pair_b;                // b_p [m]
     std::vector<S> pair_b_rev;            // b_rev(p) [m]
     std::vector<S> convection_area;       // current area [m^2]
@@ -272,6 +303,8 @@ class HeatConduction {
   mutable const S* source_ = nullptr;  // this step's source [W/m^3], set per call
   // Scratch, sized once. `mutable`: DiffusionLimit() recomputes it like Advance() does.
   mutable Coefficients coeff_;
+  mutable std::vector<Mat3<S>> coeff_f_;  // F the coefficients were computed with [-]
+  mutable bool coeff_valid_ = false;
   mutable Workspace<S> ws_;       // explicit path and diagnostics
   mutable std::vector<S> rate_;   // dT/dt [K/s] on the explicit path
   Workspace<double> ws_cvode_;    // CVODE's right-hand side, always in double (sunrealtype)

@@ -34,6 +34,9 @@ endfunction()
 # forgetwin_add_benchmark(NAME n SOURCES s... [LIBS l...] [SMOKE_ARGS a...]): a Google Benchmark
 # binary, also run once on a tiny size under the bench-smoke label so that it cannot rot.
 function(forgetwin_add_benchmark)
+  if(NOT FORGETWIN_BENCHMARKS)
+    return()
+  endif()
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;SMOKE_ARGS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} benchmark::benchmark)

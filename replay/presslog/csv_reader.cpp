@@ -12,6 +12,18 @@
 namespace forgetwin::presslog {
 namespace {
 
+using twin::kValidBilletTemperature;
+using twin::kValidBottomDieTemperature;
+using twin::kValidLoad;
+using twin::kValidRamPosition;
+using twin::kValidTopDieTemperature;
+
+using twin::kValidBilletTemperature;
+using twin::kValidBottomDieTemperature;
+using twin::kValidLoad;
+using twin::kValidRamPosition;
+using twin::kValidTopDieTemperature;
+
 constexpr std::size_t kColumnCount = kCsvColumns.size();
 
 // Where a value came from, for error messages: "file.csv:12: column 'load_kN' (3 of 6)".

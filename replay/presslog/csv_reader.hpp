@@ -16,9 +16,15 @@
 #include <string_view>
 #include <vector>
 
-#include "replay/presslog/press_sample.hpp"
+#include "twin/press_sample.hpp"
 
 namespace forgetwin::presslog {
+
+// The reader returns the twin's sample type (twin/press_sample.hpp).
+using twin::PressSample;
+
+// The reader returns the twin's sample type (twin/press_sample.hpp).
+using twin::PressSample;
 
 // The header line's column names, in order.
 inline constexpr std::array<std::string_view, 6> kCsvColumns = {"time_s",

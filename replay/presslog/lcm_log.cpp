@@ -8,10 +8,14 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "replay/presslog/measurement_conversion.hpp"
+#include "twin/measurement_conversion.hpp"
 
 namespace forgetwin::presslog {
 namespace {
+
+using twin::ToMeasurement;
+
+using twin::ToMeasurement;
 
 // Every event of an LCM log starts with this sync word, big-endian (lcm/eventlog.c).
 constexpr std::array<unsigned char, 4> kLogSyncWord = {0xED, 0xA1, 0xDA, 0x01};

@@ -11,13 +11,15 @@
 #include <vector>
 
 #include "forgetwin/lcmt_press_measurement.hpp"
-#include "replay/presslog/press_sample.hpp"
+#include "twin/press_sample.hpp"
 
 namespace lcm {
 class LogFile;
 }
 
 namespace forgetwin::presslog {
+
+using twin::PressSample;
 
 // Channel of press measurements, on the bus and in logs.
 inline constexpr const char* kDefaultPressChannel = "FORGE_PRESS_MEASUREMENT";

@@ -180,14 +180,17 @@ const toml::table* TableOf(const toml::table& root, std::string_view name, bool 
 solver::BilletModel BilletModelOf(const std::string& name) {
   if (name == "full-3d") return solver::BilletModel::kFull3D;
   if (name == "quarter-3d") return solver::BilletModel::kQuarter3D;
+  if (name == "lateral-3d") return solver::BilletModel::kLateral3D;
   return solver::BilletModel::kAxisymmetric;
 }
 
 // [billet]; the lattice spacing R0 / n must divide the height, as the particle builder requires.
 void ReadBillet(const Section& s, solver::PressConfig<double>& press) {
   auto& b = press.billet;
-  const auto model = s.Choice("model", {"axisymmetric", "full-3d", "quarter-3d"});
-  if (!model) s.Missing("model", "\"axisymmetric\", \"full-3d\" or \"quarter-3d\"");
+  const auto model = s.Choice("model", {"axisymmetric", "full-3d", "quarter-3d", "lateral-3d"});
+  if (!model) {
+    s.Missing("model", "\"axisymmetric\", \"full-3d\", \"quarter-3d\" or \"lateral-3d\"");
+  }
   b.model = BilletModelOf(*model);
   b.radius = s.Number("radius_mm", Positive, "a radius > 0 in mm") * kMetresPerMm;
   b.particles_across_radius = s.Integer("particles_across_radius", 2, 200);
@@ -389,6 +392,8 @@ std::string_view BilletModelName(solver::BilletModel model) {
       return "full-3d";
     case solver::BilletModel::kQuarter3D:
       return "quarter-3d";
+    case solver::BilletModel::kLateral3D:
+      return "lateral-3d";
     case solver::BilletModel::kAxisymmetric:
       break;
   }
@@ -448,7 +453,7 @@ Case ParseCase(std::string_view text, const std::string& source_name,
   ReadRun(Section(*TableOf(root, "run", true, file), "run", file,
                   {"ram_speed_mm_per_s", "end_reduction_percent", "end_stroke_mm",
                    "output_interval_s", "snapshot_interval_s"}),
-          c.press.billet.height, c.run);
+          c.press.billet.DieGap(), c.run);
   c.press.max_ram_speed = c.run.ram_speed;
   return c;
 }

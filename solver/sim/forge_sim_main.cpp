@@ -81,11 +81,13 @@ void PrintSummary(const Case& c, const RunSummary& s, const std::filesystem::pat
   } else {
     const bool failed = s.report.status != solver::StepStatus::kOk;
     std::printf("load at 50 %% height reduction: not reached (the run %s at %.2f %%)\n",
-                failed ? "stopped" : "ends", 100.0 * s.last.stroke / c.press.billet.height);
+                failed ? "stopped" : "ends", 100.0 * s.last.stroke / c.press.billet.DieGap());
   }
   std::printf("final: stroke %.4f mm, load %.4f kN, true strain %.4f, true stress %.3f MPa\n",
               s.last.stroke * 1e3, s.last.load_top * 1e-3, s.last.true_strain,
               s.last.true_stress * 1e-6);
+  std::printf("largest current / initial nearest-neighbour distance: %.3f (1 = no parting)\n",
+              s.max_neighbour_ratio);
   std::printf("press time %.4g s in wall time %.3f s: real-time factor %.3g\n", s.last.time, wall_s,
               wall_s > 0 ? s.last.time / wall_s : INFINITY);
   std::printf("wrote %s (%lld rows) and %s (%lld snapshots)\n",

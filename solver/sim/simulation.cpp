@@ -87,7 +87,7 @@ RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
   summary.mass_scaling = model.solver().config().mass_scaling;
   summary.time_step = model.time_step();
   summary.particles = model.particles().size();
-  const double height = c.press.billet.height;
+  const double height = c.press.billet.DieGap();
   const Schedule schedule(c.run, 0.5 * height / c.run.ram_speed);
 
   auto snapshot = [&](double t) {
@@ -98,6 +98,7 @@ RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
     pvd.Write(out_dir / "particles.pvd");
   };
   summary.last = model.Outputs();
+  summary.max_neighbour_ratio = model.MaxNearestNeighbourRatio();
   history.Row(summary.last);
   snapshot(0.0);
   double t = 0.0;
@@ -105,6 +106,10 @@ RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
     t = schedule.Next(t);
     summary.report = model.AdvanceTo(t, schedule.Stroke(t));
     summary.last = model.Outputs();
+    if (schedule.IsOutput(t)) {
+      summary.max_neighbour_ratio =
+          std::max(summary.max_neighbour_ratio, model.MaxNearestNeighbourRatio());
+    }
     const bool failed = summary.report.status != solver::StepStatus::kOk;
     if (failed || schedule.IsOutput(t)) history.Row(summary.last);
     // A non-finite state would not read back as VTK; any other failure state is worth a look.

@@ -54,6 +54,7 @@ struct RunSummary {
   double mass_scaling = 1;            // density factor the press model chose [-]
   double time_step = 0;               // solver step [s]
   std::size_t particles = 0;
+  double max_neighbour_ratio = 1;  // largest current / initial nearest-neighbour distance [-]
   std::int64_t rows = 0;       // history rows written
   std::int64_t snapshots = 0;  // .vtu files written
 };

@@ -14,3 +14,17 @@ target_compile_definitions(test_calibrate PRIVATE
   FORGE_CALIBRATE="$<TARGET_FILE:forge-calibrate>")
 add_dependencies(test_calibrate forge-calibrate)
 # --- end calibrate ---
+# --- forge_replay (replay/forge_replay): the twin replayed over press logs, accuracy, report ---
+forgetwin_add_test(NAME test_forge_replay SOURCES forge_replay_test.cpp
+  LIBS ft_replay ft_presslog ft_case forgetwin_strict LABELS verification)
+forgetwin_add_test(NAME test_forge_replay_cli SOURCES forge_replay_cli_test.cpp
+  LIBS forgetwin_strict GTest::gmock LABELS integration)
+target_compile_definitions(test_forge_replay_cli PRIVATE
+  FORGE_REPLAY="$<TARGET_FILE:forge-replay>")
+add_dependencies(test_forge_replay_cli forge-replay)
+# Benchmark (its source sits with the other benchmarks in tests/bench/): the whole 673 K replay.
+forgetwin_add_benchmark(NAME bench_replay SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/replay_bench.cpp
+  LIBS ft_replay ft_case forgetwin_strict
+  SMOKE_ARGS --benchmark_filter=BM_Replay673K/1/ --benchmark_min_time=0.001)
+target_compile_definitions(bench_replay PRIVATE FORGETWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# --- end forge_replay ---

@@ -18,14 +18,22 @@
 #include "forgetwin/lcmt_twin_status.hpp"
 #include "replay/presslog/csv_reader.hpp"
 #include "replay/presslog/lcm_log.hpp"
-#include "replay/presslog/measurement_conversion.hpp"
 #include "tests/support/heap_guard.hpp"
+#include "twin/measurement_conversion.hpp"
 
 namespace forgetwin::presslog {
 namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using twin::IsValid;
+using twin::kValidAll;
+using twin::kValidBilletTemperature;
+using twin::kValidLoad;
+using twin::kValidRamPosition;
+using twin::TimeToUtime;
+using twin::ToMeasurement;
+using twin::ToSample;
 
 const std::filesystem::path kLogDir =
     std::filesystem::path(FORGETWIN_SOURCE_DIR) / "tests/data/press-logs";
@@ -360,8 +368,12 @@ TEST(PressLogFile, PlaysThroughLcmFileProviderWithPressTimeInUtime) {
     }
   } received;
   bus.subscribe(kDefaultPressChannel, &Received::Handle, &received);
-  // handle() returns non-zero once the log is exhausted; the bound only guards against a hang.
-  for (std::size_t i = 0; i < samples.size() + 10 && bus.handle() == 0; ++i) {
+  // One handle() per event, stopping at the last sample: past the end of the log LCM 1.3.1's
+  // C++ dispatch reads a bad subscription pointer (UBSan: misaligned address 0x1 in
+  // lcm-cpp-impl.hpp), so the test never asks for more events than the log holds.
+  for (std::size_t i = 0;
+       i < samples.size() + 10 && received.messages.size() < samples.size() && bus.handle() == 0;
+       ++i) {
   }
   ASSERT_EQ(received.messages.size(), samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {

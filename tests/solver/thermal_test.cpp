@@ -35,7 +35,9 @@ std::vector<Mat3<S>> Uniform(std::size_t n, const Mat3<S>& f) {
   return std::vector<Mat3<S>>(n, f);
 }
 
-Mat3<double> Diag(double a, double b, double c) { return Vec<double, 3>(a, b, c).asDiagonal(); }
+Mat3<double> Diag(double a, double b, double c) {
+  return Vec<double, 3>(a, b, c).asDiagonal();
+}
 
 template <int Dim>
 double DistanceToBox(const Vec<double, Dim>& x, const Vec<double, Dim>& lo,
@@ -70,8 +72,8 @@ void ExpectExactForQuadratics(Geometry geometry, double h_over_dx) {
   shear << 1.1, 0.3, 0.0, 0.0, 0.9, 0.0, 0.0, 0.0, 1.0;
   if constexpr (Dim == 3) shear(2, 0) = 0.05, shear(1, 2) = 0.1, shear(2, 2) = 1.2;
   const double upset_z = Dim == 3 ? 0.5 : 1.0, upset_y = Dim == 3 ? std::sqrt(2.0) : 0.5;
-  for (const Mat3<double>& f : {Diag(1, 1, 1), Diag(2, 1, 1), shear,
-                                Diag(std::sqrt(2.0), upset_y, upset_z)}) {
+  for (const Mat3<double>& f :
+       {Diag(1, 1, 1), Diag(2, 1, 1), shear, Diag(std::sqrt(2.0), upset_y, upset_z)}) {
     const Vec<double, Dim> centre = Vec<double, Dim>::Constant(6 * dx);
     std::vector<double> t(model.size()), rate(model.size());
     for (std::size_t i = 0; i < model.size(); ++i) {
@@ -84,13 +86,15 @@ void ExpectExactForQuadratics(Geometry geometry, double h_over_dx) {
     const Mat<double, Dim> fp = f.template topLeftCorner<Dim, Dim>();
     const Mat<double, Dim> k0 =
         f.determinant() * (fp.transpose() * fp).inverse() * material.conductivity;
-    const double expected = (k0.cwiseProduct(a)).sum() / (material.density * material.specific_heat);
+    const double expected =
+        (k0.cwiseProduct(a)).sum() / (material.density * material.specific_heat);
     int checked = 0;
     for (std::size_t i = 0; i < model.size(); ++i) {
       if (DistanceToBox<Dim>(model.position[i], lo, hi) < 4 * model.smoothing_length) continue;
       ++checked;
       ASSERT_NEAR(rate[i], expected, 1e-8 * std::abs(expected))
-          << "particle " << i << ", F =\n" << f << "\ntwo-hop part: " << heat.anisotropic_excess();
+          << "particle " << i << ", F =\n"
+          << f << "\ntwo-hop part: " << heat.anisotropic_excess();
     }
     EXPECT_GT(checked, 0);
   }
@@ -107,10 +111,10 @@ TEST(ThermalOperator, ExactForQuadraticFieldsInTheInteriorPlaneStrain) {
 TEST(ThermalOperator, StrongAnisotropyUsesTheTwoDerivativePartOnlyWhenNeeded) {
   // theta = 1 (direct form only) for an isotropic or mildly anisotropic K0; the 50 % upset
   // (anisotropy 8) needs the two-first-derivative part.
-  const auto model = BuildReferenceModel(
-      MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(), Vec<double, 3>::Constant(6e-3),
-                         1e-3),
-      KernelConfig<double>{KernelType::kWendlandC2, 1.05});
+  const auto model =
+      BuildReferenceModel(MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(),
+                                             Vec<double, 3>::Constant(6e-3), 1e-3),
+                          KernelConfig<double>{KernelType::kWendlandC2, 1.05});
   HeatConduction<double, 3> heat(model, Aluminium<double>(), ThermalConfig<double>{});
   const std::vector<double> t(model.size(), 700.0);
   heat.DiffusionLimit(Uniform<double, 3>(model.size(), Diag(1, 1, 1)), t);
@@ -242,15 +246,18 @@ TYPED_TEST(ThermalTyped, UniformTemperatureOfAnInsulatedDeformedBodyStaysExactly
   std::vector<S> t(model.size(), S(612.5));
   const std::vector<S> source(model.size(), S(0));
   const auto f = BarrelledUpset(model);
-  for (int s = 0; s < 5; ++s) ASSERT_EQ(heat.Advance(S(0.01), f, source, t).status, ThermalStatus::kOk);
-  for (std::size_t i = 0; i < t.size(); ++i) ASSERT_EQ(t[i], S(612.5)) << "particle " << i;
+  for (int s = 0; s < 5; ++s)
+    ASSERT_EQ(heat.Advance(S(0.01), f, source, t).status, ThermalStatus::kOk);
+  for (std::size_t i = 0; i < t.size(); ++i)
+    ASSERT_EQ(t[i], S(612.5)) << "particle " << i;
 }
 
 // ---------------------------------------------------------------------------------------------
 // 1-D transient conduction: a long slab whose face X = 0 is held at T1 from t = 0 through the
 // contact conductance with h = 1e9 W/m^2/K (in series with the half-cell depth, so that the face,
-// not the first particle, is at T1); the other faces are symmetry planes (insulated, no
-// free-surface error) and the far end is insulated, 4 diffusion lengths away.
+// not the first particle, is at T1); the lateral faces are insulated, one (two in 3-D) a symmetry
+// plane and the opposite one a free face, and the far end is insulated, 2.4 diffusion lengths
+// away.
 //   T = T1 + (T0 - T1) erf(X / (2 sqrt(alpha_X t))),
 // alpha_X = J k / (F_xx^2 rho0 c) in reference coordinates for F = diag(F_xx, ...).
 
@@ -260,9 +267,10 @@ ReferenceModel<S, Dim> SlabModel(S dx, int length_cells, int width_cells) {
   hi[0] = S(length_cells) * dx;
   auto particles = MakeBox<S, Dim>(Dim == 3 ? Geometry::kThreeD : Geometry::kPlaneStrain,
                                    Vec<S, Dim>::Zero(), hi, dx);
-  for (int a = 1; a < Dim; ++a) particles.mirror[static_cast<std::size_t>(a)] = true;
-  return BuildReferenceModel(
-      particles, KernelConfig<S>{KernelType::kWendlandC2, Dim == 3 ? S(1.05) : S(1.2)});
+  for (int a = 1; a < Dim; ++a)
+    particles.mirror[static_cast<std::size_t>(a)] = true;
+  return BuildReferenceModel(particles,
+                             KernelConfig<S>{KernelType::kWendlandC2, Dim == 3 ? S(1.05) : S(1.2)});
 }
 
 template <typename S, int Dim>
@@ -297,8 +305,8 @@ ErfResult RunSlab(PathChoice path, const Mat3<S>& f, int advances) {
   std::vector<S> t(model.size(), t0);
   const std::vector<S> source(model.size(), S(0));
   const auto fs = Uniform<S, Dim>(model.size(), f);
-  const double alpha = double(f.determinant()) * double(Diffusivity(material)) /
-                       (double(f(0, 0)) * double(f(0, 0)));
+  const double alpha =
+      double(f.determinant()) * double(Diffusivity(material)) / (double(f(0, 0)) * double(f(0, 0)));
   const double t_end = 100e-6 / alpha;  // diffusion length 2 sqrt(alpha t) = 20 dx
   ErfResult result;
   const S dt = S(t_end / advances);
@@ -333,8 +341,9 @@ TYPED_TEST(ThermalTyped, SlabFaceJumpMatchesErfCvodePlaneStrain) {
   const auto r = RunSlab<S, 2>(PathChoice::kCvode, Diag(1, 1, 1).cast<S>(), 10);
   EXPECT_EQ(r.cvode_advances, 10);
   EXPECT_LT(r.worst, 0.01);
-  std::printf("[ figures  ] erf slab, plane strain, CVODE (%ld internal steps): %.3f %% of the jump\n",
-              r.steps, 100 * r.worst);
+  std::printf(
+      "[ figures  ] erf slab, plane strain, CVODE (%ld internal steps): %.3f %% of the jump\n",
+      r.steps, 100 * r.worst);
 }
 
 TEST(ThermalSlab, FaceJumpMatchesErf3DBothPaths) {
@@ -382,10 +391,13 @@ TEST(ThermalOperator, FreeFaceRowsConductAlongTheFaceLikeTheInterior) {
       const double x = model.position[i][0] - 6 * dx, y = model.position[i][1] - 6 * dx;
       t[i] = 700.0 + 0.5 * axx * x * x + axy * x * y;
     }
-    ASSERT_EQ(heat.HeatingRate(Uniform<double, 3>(model.size(), f), std::vector<double>(model.size(), 0.0), t, rate),
+    ASSERT_EQ(heat.HeatingRate(Uniform<double, 3>(model.size(), f),
+                               std::vector<double>(model.size(), 0.0), t, rate),
               ThermalStatus::kOk);
-    const Mat<double, 3> k0 = f.determinant() * (f.transpose() * f).inverse() * material.conductivity;
-    const double expected = (k0(0, 0) * axx + 2 * k0(0, 1) * axy) / (material.density * material.specific_heat);
+    const Mat<double, 3> k0 =
+        f.determinant() * (f.transpose() * f).inverse() * material.conductivity;
+    const double expected =
+        (k0(0, 0) * axx + 2 * k0(0, 1) * axy) / (material.density * material.specific_heat);
     int checked = 0;
     for (std::size_t i = 0; i < model.size(); ++i) {
       const auto& x = model.position[i];
@@ -456,8 +468,8 @@ struct StiffRun {
 
 StiffRun RunStiff(PathChoice path, ReinitPolicy reinit, int steps, double dt_factor) {
   const double radius = 12.7e-3, dx = radius / 9;
-  const auto model = BuildReferenceModel(
-      MakeAxisymmetricCylinder<double>(radius, 2 * radius, dx), KernelConfig<double>{});
+  const auto model = BuildReferenceModel(MakeAxisymmetricCylinder<double>(radius, 2 * radius, dx),
+                                         KernelConfig<double>{});
   ThermalConfig<double> config;
   config.path = path;
   config.reinit = reinit;
@@ -494,7 +506,8 @@ StiffRun RunStiff(PathChoice path, ReinitPolicy reinit, int steps, double dt_fac
 
 double WorstDifference(const std::vector<double>& a, const std::vector<double>& b) {
   double worst = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i] - b[i]));
+  for (std::size_t i = 0; i < a.size(); ++i)
+    worst = std::max(worst, std::abs(a[i] - b[i]));
   return worst;
 }
 
@@ -502,7 +515,8 @@ TEST(ThermalStiff, HundredTimesTheDiffusionLimitTakesCvodeAndMatchesExplicit) {
   const int steps = 20;
   const auto keep = RunStiff(PathChoice::kAuto, ReinitPolicy::kWhenStateChanged, steps, 100);
   const auto every = RunStiff(PathChoice::kAuto, ReinitPolicy::kEveryAdvance, steps, 100);
-  const auto reference = RunStiff(PathChoice::kExplicit, ReinitPolicy::kWhenStateChanged, steps, 100);
+  const auto reference =
+      RunStiff(PathChoice::kExplicit, ReinitPolicy::kWhenStateChanged, steps, 100);
   EXPECT_EQ(keep.cvode, steps);
   EXPECT_EQ(every.cvode, steps);
   EXPECT_EQ(reference.cvode, 0);
@@ -519,6 +533,54 @@ TEST(ThermalStiff, HundredTimesTheDiffusionLimitTakesCvodeAndMatchesExplicit) {
       "(reinit when changed, %.4f K off) vs %ld (reinit every step, %.4f K off)\n",
       steps, reference.steps, keep.steps, WorstDifference(keep.t, reference.t), every.steps,
       WorstDifference(every.t, reference.t));
+}
+
+TEST(ThermalStiff, SuddenDieContactAndDieTemperatureChangeNeedNoReinit) {
+  // 30 steps of 100 dt_T; plastic heating starts at step 5, the dies (h = 5e4 W/m^2/K) touch at
+  // step 10 at 200 C and drop to 100 C at step 20. Without re-initialisation CVODE's error control
+  // follows the jumps: within 1 % of the 300 K range of an explicit run, like re-initialising.
+  auto run = [](PathChoice path, ReinitPolicy reinit, long* steps) {
+    const double radius = 12.7e-3, dx = radius / 9;
+    const auto model = BuildReferenceModel(MakeAxisymmetricCylinder<double>(radius, 2 * radius, dx),
+                                           KernelConfig<double>{});
+    ThermalConfig<double> config;
+    config.path = path;
+    config.reinit = reinit;
+    config.contact_conductance = 5e4;
+    HeatConduction<double, 2> heat(model, Aluminium<double>(), config);
+    const auto faces = FindSurfaceFaces(model, SurfaceShape::kBox);
+    std::vector<double> t(model.size(), 673.15), source(model.size(), 0.0);
+    const auto f = Uniform<double, 2>(model.size(), Diag(1, 1, 1));
+    const double dt = 100 * heat.DiffusionLimit(f, t);
+    *steps = 0;
+    for (int s = 0; s < 30; ++s) {
+      for (std::size_t i = 0; i < model.size() && s == 10; ++i) {
+        const double top = faces.area[i][SurfaceFaces<double, 2>::Face(1, true)];
+        heat.contact_area()[i] = top + faces.area[i][SurfaceFaces<double, 2>::Face(1, false)];
+        heat.contact_normal()[i] = Vec<double, 2>(0, top > 0 ? 1 : -1);
+        heat.contact_temperature()[i] = 473.15;
+      }
+      if (s == 20)
+        std::fill(heat.contact_temperature().begin(), heat.contact_temperature().end(), 373.15);
+      if (s == 5) std::fill(source.begin(), source.end(), 5e7);
+      const auto report = heat.Advance(dt, f, source, t);
+      EXPECT_EQ(report.status, ThermalStatus::kOk);
+      *steps += report.steps;
+    }
+    return t;
+  };
+  long explicit_steps = 0, keep_steps = 0, every_steps = 0;
+  const auto reference =
+      run(PathChoice::kExplicit, ReinitPolicy::kWhenStateChanged, &explicit_steps);
+  const auto keep = run(PathChoice::kAuto, ReinitPolicy::kWhenStateChanged, &keep_steps);
+  const auto every = run(PathChoice::kAuto, ReinitPolicy::kEveryAdvance, &every_steps);
+  EXPECT_LT(WorstDifference(keep, reference), 0.01 * 300.0);
+  EXPECT_LT(WorstDifference(every, reference), 0.01 * 300.0);
+  std::printf(
+      "[ figures  ] jumps: explicit %ld sub-steps; CVODE %ld steps (%.4f K off) without reinit, "
+      "%ld (%.4f K off) with\n",
+      explicit_steps, keep_steps, WorstDifference(keep, reference), every_steps,
+      WorstDifference(every, reference));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -563,7 +625,8 @@ TYPED_TEST(ThermalTyped, AdvanceAllocatesNothingOnEitherPath) {
 TEST(ThermalPathChoice, AutoTakesExplicitUpToTheSubStepBudgetThenCvode) {
   const auto model = SlabModel<double, 2>(1e-3, 20, 3);
   std::vector<double> t(model.size(), 650.0);
-  for (std::size_t i = 0; i < t.size(); i += 2) t[i] = 700.0;
+  for (std::size_t i = 0; i < t.size(); i += 2)
+    t[i] = 700.0;
   const std::vector<double> source(model.size(), 0.0);
   const auto f = Uniform<double, 2>(model.size(), Diag(1, 1, 1));
   ThermalConfig<double> config;  // safety 0.9, max_explicit_substeps 1
@@ -605,7 +668,8 @@ TEST(ThermalPathChoice, OperatorBoundIsTheBindingLimitAndIsStable) {
   }
   auto checkerboard = [&] {
     double c = 0;
-    for (std::size_t i = 0; i < t.size(); ++i) c += sign[i] * (t[i] - 650.0);
+    for (std::size_t i = 0; i < t.size(); ++i)
+      c += sign[i] * (t[i] - 650.0);
     return c / double(t.size());
   };
   const auto f = Uniform<double, 2>(model.size(), Diag(1, 1, 1));
@@ -613,7 +677,8 @@ TEST(ThermalPathChoice, OperatorBoundIsTheBindingLimitAndIsStable) {
   const double limit = heat.DiffusionLimit(f, t);
   const double fourier = 1e-6 / (2 * Diffusivity(material));
   EXPECT_LT(limit, fourier);
-  std::printf("[ figures  ] explicit limit: operator bound %.3g s, Eq. 25 %.3g s\n", limit, fourier);
+  std::printf("[ figures  ] explicit limit: operator bound %.3g s, Eq. 25 %.3g s\n", limit,
+              fourier);
   const double c0 = checkerboard();
   for (int s = 0; s < 100; ++s) {
     ASSERT_EQ(heat.Advance(0.9 * limit, f, source, t).steps, 1);
@@ -622,7 +687,39 @@ TEST(ThermalPathChoice, OperatorBoundIsTheBindingLimitAndIsStable) {
       EXPECT_TRUE(g > -0.9 && g < 0.0) << "amplification " << g;
       std::printf("[ figures  ] checkerboard amplification per step at 0.9 dt_T: %.3f\n", g);
     }
-    for (const double v : t) ASSERT_TRUE(v >= 640.0 - 1e-9 && v <= 660.0 + 1e-9) << "step " << s;
+    for (const double v : t)
+      ASSERT_TRUE(v >= 640.0 - 1e-9 && v <= 660.0 + 1e-9) << "step " << s;
+  }
+}
+
+TEST(ThermalPathChoice, CoefficientsRefreshWhenTheStrainExceedsTheTolerance) {
+  // refresh_strain = 1e-4: a change of F by 0.5e-4 reuses the coefficients (rate bit-identical
+  // to the previous F's), by 2e-4 recomputes them (bit-identical to a fresh object at that F);
+  // refresh_strain = 0 recomputes whenever F changes.
+  const auto model = SlabModel<double, 2>(1e-3, 8, 4);
+  std::vector<double> t(model.size());
+  for (std::size_t i = 0; i < t.size(); ++i)
+    t[i] = 650.0 + 5.0 * double(i % 5);
+  const std::vector<double> source(model.size(), 0.0);
+  auto rate_at = [&](HeatConduction<double, 2>& heat, double stretch) {
+    std::vector<double> rate(model.size());
+    EXPECT_EQ(heat.HeatingRate(Uniform<double, 2>(model.size(), Diag(1.2 + stretch, 0.9, 1)),
+                               source, t, rate),
+              ThermalStatus::kOk);
+    return rate;
+  };
+  for (const double tolerance : {1e-4, 0.0}) {
+    ThermalConfig<double> config;
+    config.refresh_strain = tolerance;
+    HeatConduction<double, 2> heat(model, Aluminium<double>(), config);
+    HeatConduction<double, 2> fresh_small(model, Aluminium<double>(), config);
+    HeatConduction<double, 2> fresh_large(model, Aluminium<double>(), config);
+    const auto base = rate_at(heat, 0.0);
+    const auto small = rate_at(heat, 0.5e-4);
+    const auto large = rate_at(heat, 2.5e-4);  // 2.5e-4 from the last refresh at 0
+    EXPECT_EQ(small == base, tolerance > 0) << "tolerance " << tolerance;
+    EXPECT_EQ(small == rate_at(fresh_small, 0.5e-4), tolerance == 0) << "tolerance " << tolerance;
+    EXPECT_EQ(large, rate_at(fresh_large, 2.5e-4)) << "tolerance " << tolerance;
   }
 }
 
@@ -634,10 +731,10 @@ TEST(ThermalBoundary, ContactHeatFlowFollowsTheCurrentAreaAndDepth) {
   // (Nanson) and the half-cell depth dx/2 is now dx / (2 l^2). Heat into the body at a uniform
   // temperature = sum h_eff A (T_die - T), h_eff = h / (1 + h depth / k); 1e-12 relative.
   const double dx = 1e-3;
-  const auto model = BuildReferenceModel(
-      MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(), Vec<double, 3>(5e-3, 4e-3, 3e-3),
-                         dx),
-      KernelConfig<double>{KernelType::kWendlandC2, 1.05});
+  const auto model =
+      BuildReferenceModel(MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(),
+                                             Vec<double, 3>(5e-3, 4e-3, 3e-3), dx),
+                          KernelConfig<double>{KernelType::kWendlandC2, 1.05});
   const auto material = Aluminium<double>();
   ThermalConfig<double> config;
   config.contact_conductance = 5e4;
@@ -655,8 +752,9 @@ TEST(ThermalBoundary, ContactHeatFlowFollowsTheCurrentAreaAndDepth) {
   const double l = 1.3, t0 = 673.15;
   const std::vector<double> t(model.size(), t0), source(model.size(), 0.0);
   std::vector<double> rate(model.size());
-  ASSERT_EQ(heat.HeatingRate(Uniform<double, 3>(model.size(), Diag(l, l, 1 / (l * l))), source, t, rate),
-            ThermalStatus::kOk);
+  ASSERT_EQ(
+      heat.HeatingRate(Uniform<double, 3>(model.size(), Diag(l, l, 1 / (l * l))), source, t, rate),
+      ThermalStatus::kOk);
   double flow = 0;
   for (std::size_t i = 0; i < model.size(); ++i) {
     flow += rate[i] * material.density * material.specific_heat * model.volume[i];
@@ -706,12 +804,15 @@ TEST(ThermalBoundary, SurfaceFacesGiveTheBodyAreas) {
   // within 3 % of pi R^2 / 4 (the lattice disc).
   const double dx = 1e-3;
   {
-    const auto model = BuildReferenceModel(
-        MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(), Vec<double, 3>(6e-3, 4e-3, 5e-3), dx),
-        KernelConfig<double>{KernelType::kWendlandC2, 1.05});
+    const auto model =
+        BuildReferenceModel(MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(),
+                                               Vec<double, 3>(6e-3, 4e-3, 5e-3), dx),
+                            KernelConfig<double>{KernelType::kWendlandC2, 1.05});
     const auto faces = FindSurfaceFaces(model, SurfaceShape::kBox);
     double total = 0;
-    for (const auto& a : faces.area) for (const double v : a) total += v;
+    for (const auto& a : faces.area)
+      for (const double v : a)
+        total += v;
     EXPECT_NEAR(total, 2 * (24e-6 + 20e-6 + 30e-6), 1e-18);
   }
   {
@@ -738,12 +839,16 @@ TEST(ThermalBoundary, SurfaceFacesGiveTheBodyAreas) {
     const auto faces = FindSurfaceFaces(model, SurfaceShape::kCylinder);
     double side = 0, ends = 0, planes = 0;
     for (std::size_t i = 0; i < model.size(); ++i) {
-      for (int f = 0; f < 4; ++f) side += faces.area[i][static_cast<std::size_t>(f)];
+      for (int f = 0; f < 4; ++f)
+        side += faces.area[i][static_cast<std::size_t>(f)];
       ends += faces.area[i][4] + faces.area[i][5];
-      for (const double v : faces.plane_area[i]) planes += v;
+      for (const double v : faces.plane_area[i])
+        planes += v;
     }
-    EXPECT_NEAR(side, Pi<double>() * radius * height / 2, 0.02 * Pi<double>() * radius * height / 2);
-    EXPECT_NEAR(ends, Pi<double>() * radius * radius / 2, 0.03 * Pi<double>() * radius * radius / 2);
+    EXPECT_NEAR(side, Pi<double>() * radius * height / 2,
+                0.02 * Pi<double>() * radius * height / 2);
+    EXPECT_NEAR(ends, Pi<double>() * radius * radius / 2,
+                0.03 * Pi<double>() * radius * radius / 2);
     EXPECT_NEAR(planes, 2 * radius * height, 1e-15);
   }
 }
@@ -756,9 +861,10 @@ TEST(ThermalMaterialLaws, EachSlopeChangesTheRateAsItsLawSays) {
   // physical k'(T) |grad T|^2 term; with T ~ 800 K and slopes 5e-4/K every property differs by
   // 6 % from its value at T_ref = 673 K, and the rate matches each law to 1e-4 relative.
   const double dx = 1e-3;
-  const auto model = BuildReferenceModel(
-      MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(), Vec<double, 3>::Constant(11e-3), dx),
-      KernelConfig<double>{KernelType::kWendlandC2, 1.05});
+  const auto model =
+      BuildReferenceModel(MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(),
+                                             Vec<double, 3>::Constant(11e-3), dx),
+                          KernelConfig<double>{KernelType::kWendlandC2, 1.05});
   const std::size_t centre = 5 + 11 * (5 + 11 * 5);
   ASSERT_LT((model.position[centre] - Vec<double, 3>::Constant(5.5e-3)).norm(), 1e-12);
   std::vector<double> t(model.size()), rate(model.size());
@@ -775,11 +881,13 @@ TEST(ThermalMaterialLaws, EachSlopeChangesTheRateAsItsLawSays) {
     if (law == 3) m.density_slope = 5e-4;
     HeatConduction<double, 3> heat(model, m, ThermalConfig<double>{});
     ASSERT_EQ(heat.HeatingRate(f, source, t, rate), ThermalStatus::kOk);
-    const double expected = m.Conductivity(800.0) * 3 * a / (m.Density(800.0) * m.SpecificHeat(800.0));
+    const double expected =
+        m.Conductivity(800.0) * 3 * a / (m.Density(800.0) * m.SpecificHeat(800.0));
     EXPECT_NEAR(rate[centre], expected, 1e-4 * expected) << "law " << law;
     if (law > 0) {
-      const double base = ThermalMaterial<double>{}.conductivity * 3 * a /
-                          (ThermalMaterial<double>{}.density * ThermalMaterial<double>{}.specific_heat);
+      const double base =
+          ThermalMaterial<double>{}.conductivity * 3 * a /
+          (ThermalMaterial<double>{}.density * ThermalMaterial<double>{}.specific_heat);
       EXPECT_GT(std::abs(rate[centre] / base - 1), 0.05) << "law " << law << " has no effect";
     }
   }
@@ -841,6 +949,9 @@ TEST(ThermalInputs, BadConfigurationThrowsNamingTheValue) {
   c = {};
   c.absolute_tolerance = 0;
   expect_throw({}, c, "absolute_tolerance = 0");
+  c = {};
+  c.refresh_strain = -1e-4;
+  expect_throw({}, c, "refresh_strain = -0.0001");
 }
 
 TEST(ThermalInputs, BadInputsReturnAStatusAndLeaveTheTemperatures) {
@@ -851,7 +962,8 @@ TEST(ThermalInputs, BadInputsReturnAStatusAndLeaveTheTemperatures) {
   const std::vector<double> source(n, 0.0);
   std::vector<double> t(n, 650.0);
   EXPECT_EQ(heat.Advance(-1.0, f, source, t).status, ThermalStatus::kBadInput);
-  EXPECT_EQ(heat.Advance(0.1, f, std::vector<double>(n - 1, 0.0), t).status, ThermalStatus::kBadInput);
+  EXPECT_EQ(heat.Advance(0.1, f, std::vector<double>(n - 1, 0.0), t).status,
+            ThermalStatus::kBadInput);
   t[2] = std::nan("");
   EXPECT_EQ(heat.Advance(0.1, f, source, t).status, ThermalStatus::kNonFinite);
   t[2] = 100.0;  // below the material's 200 K
@@ -861,7 +973,8 @@ TEST(ThermalInputs, BadInputsReturnAStatusAndLeaveTheTemperatures) {
   auto singular = f;
   singular[1](1, 1) = 0.0;
   EXPECT_EQ(heat.Advance(0.1, singular, source, t).status, ThermalStatus::kNonFinite);
-  for (const double v : t) EXPECT_EQ(v, 650.0);
+  for (const double v : t)
+    EXPECT_EQ(v, 650.0);
   EXPECT_STREQ(ToString(ThermalStatus::kCvodeFailure), "CVODE failed");
 }
 

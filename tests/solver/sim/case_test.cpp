@@ -133,7 +133,7 @@ TEST(ReadCase, WrongTypeIsNamedWithTheValue) {
             "200]");
   EXPECT_EQ(ErrorOf(Replace(kGood, "model = \"axisymmetric\"", "model = \"2d\"")),
             "case.toml:2:9: billet.model = \"2d\"; expected one of \"axisymmetric\", \"full-3d\", "
-            "\"quarter-3d\"");
+            "\"quarter-3d\", \"lateral-3d\"");
 }
 
 TEST(ReadCase, MissingKeyIsNamed) {

@@ -1,6 +1,6 @@
 // PressSample <-> lcmt_press_measurement. Header-only, with no dependency beyond the generated
-// message type (target ft_press_sample), so that the twin can convert without the CSV reader or
-// the LCM transport.
+// message type (target ft_press_sample, part of twin/), so that the twin converts without the CSV
+// reader or the LCM transport.
 //
 // Times: utime = round(time_s * 1e6) and back time_s = utime / 1e6. The division is correctly
 // rounded, so a time written in decimal with at most 6 fractional digits (|t| < 2^53 us) comes
@@ -13,9 +13,9 @@
 #include <limits>
 
 #include "forgetwin/lcmt_press_measurement.hpp"
-#include "replay/presslog/press_sample.hpp"
+#include "twin/press_sample.hpp"
 
-namespace forgetwin::presslog {
+namespace forgetwin::twin {
 
 using Measurement = ::forgetwin::lcmt_press_measurement;
 
@@ -75,4 +75,4 @@ inline PressSample ToSample(const Measurement& m) {
   return s;
 }
 
-}  // namespace forgetwin::presslog
+}  // namespace forgetwin::twin

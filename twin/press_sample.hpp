@@ -1,10 +1,12 @@
-// One row of a press log in SI units, as plain data: what the CSV reader returns and what the
-// LCM message lcmt_press_measurement carries (measurement_conversion.hpp converts between them).
+// One sample of the press in SI units, as plain data: what the press-log CSV reader
+// (replay/presslog) returns and what the LCM message lcmt_press_measurement carries
+// (measurement_conversion.hpp converts between them). It lives in twin/ because the twin consumes
+// it; replay/ depends on twin/, never the reverse.
 #pragma once
 
 #include <cstdint>
 
-namespace forgetwin::presslog {
+namespace forgetwin::twin {
 
 // Bits of PressSample::validity, one per measured quantity. Same values as
 // lcmt_press_measurement::VALID_* (measurement_conversion.hpp checks this at compile time).
@@ -34,4 +36,4 @@ constexpr bool IsValid(const PressSample& sample, std::uint16_t bits) {
   return (sample.validity & bits) == bits;
 }
 
-}  // namespace forgetwin::presslog
+}  // namespace forgetwin::twin

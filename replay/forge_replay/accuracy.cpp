@@ -1,0 +1,82 @@
+#include "replay/forge_replay/accuracy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace forgetwin::replay {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool Accepted(SampleStatus s) {
+  return HasPrediction(s) || s == SampleStatus::kApproach || s == SampleStatus::kNoPrediction;
+}
+
+double MaxMeasuredLoad_N(const std::vector<ReplayRow>& rows) {
+  double max_load = 0;
+  for (const ReplayRow& r : rows) {
+    if (Accepted(r.status) && std::isfinite(r.measured_load_N)) {
+      max_load = std::max(max_load, r.measured_load_N);
+    }
+  }
+  return max_load;
+}
+
+}  // namespace
+
+std::vector<bool> CompressionWindow(const std::vector<ReplayRow>& rows,
+                                    const AccuracyConfig& config) {
+  const double threshold_N = config.load_fraction * MaxMeasuredLoad_N(rows);
+  std::vector<bool> in(rows.size(), false);
+  bool has_previous = false;
+  double previous_position_m = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const ReplayRow& r = rows[i];
+    if (!Accepted(r.status) || !std::isfinite(r.ram_position_m)) continue;
+    const bool moving_down = has_previous && r.ram_position_m > previous_position_m;
+    in[i] = moving_down && HasPrediction(r.status) && r.measured_load_N > threshold_N &&
+            std::isfinite(r.predicted_load_N);
+    previous_position_m = r.ram_position_m;
+    has_previous = true;
+  }
+  return in;
+}
+
+Accuracy ComputeAccuracy(const ReplayRun& run, const AccuracyConfig& config) {
+  Accuracy a;
+  a.samples = static_cast<std::int64_t>(run.rows.size());
+  a.max_measured_load_kN = MaxMeasuredLoad_N(run.rows) * 1e-3;
+  a.load_threshold_kN = config.load_fraction * a.max_measured_load_kN;
+  const std::vector<bool> window = CompressionWindow(run.rows, config);
+  double sum_abs = 0, sum_signed = 0, sum_sq_kN2 = 0, max_abs = 0;
+  for (std::size_t i = 0; i < run.rows.size(); ++i) {
+    if (!window[i]) continue;
+    const ReplayRow& r = run.rows[i];
+    const double e = (r.predicted_load_N - r.measured_load_N) / r.measured_load_N;  // eq. (1)
+    const double d_kN = (r.predicted_load_N - r.measured_load_N) * 1e-3;
+    sum_abs += std::abs(e);
+    sum_signed += e;
+    sum_sq_kN2 += d_kN * d_kN;
+    max_abs = std::max(max_abs, std::abs(e));
+    ++a.samples_used;
+  }
+  const double n = static_cast<double>(a.samples_used);
+  const bool any = a.samples_used > 0;
+  a.mean_abs_rel_error = any ? sum_abs / n : kNaN;
+  a.mean_signed_rel_error = any ? sum_signed / n : kNaN;
+  a.max_rel_error = any ? max_abs : kNaN;
+  a.rms_error_kN = any ? std::sqrt(sum_sq_kN2 / n) : kNaN;
+  const twin::ValidatorCounts& c = run.counts;
+  a.samples_rejected = {{"nan", c.rejected_nan},
+                        {"out_of_range", c.rejected_out_of_range},
+                        {"time_backwards", c.rejected_time_backwards},
+                        {"duplicate", c.rejected_duplicate},
+                        {"glitch", c.rejected_glitch},
+                        {"bad_fingerprint", c.rejected_bad_fingerprint}};
+  a.sequence_gaps = c.sequence_gaps;
+  a.stale_events = c.stale_events;
+  return a;
+}
+
+}  // namespace forgetwin::replay

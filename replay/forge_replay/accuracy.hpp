@@ -1,0 +1,45 @@
+// Accuracy of a replay against the press's measured load (issue 7), over the compression window:
+// the samples where the ram moves down (measured ram position above that of the previous
+// accepted sample), the measured load is above load_fraction of its maximum over the log, and
+// the twin accepted the sample and predicted it. Relative error of one sample, eq. (1):
+//   e = (F_pred - F_meas) / F_meas
+// so a model 2.5x too soft gives e = 1/2.5 - 1 = -0.6.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "replay/forge_replay/replay_run.hpp"
+
+namespace forgetwin::replay {
+
+struct AccuracyConfig {
+  double load_fraction = 0.05;  // window: measured load above this x its maximum, 1
+};
+
+struct Accuracy {
+  double mean_abs_rel_error = 0;     // mean |e| over the window, 1 (0.05 = 5 %); NaN if empty
+  double max_rel_error = 0;          // max |e| over the window, 1; NaN if empty
+  double mean_signed_rel_error = 0;  // mean e, 1 (negative: the model is too soft); NaN if empty
+  double rms_error_kN = 0;           // RMS of F_pred - F_meas, kN; NaN if empty
+  double max_measured_load_kN = 0;   // largest measured load of an accepted sample, kN
+  double load_threshold_kN = 0;      // window threshold, load_fraction x the maximum, kN
+  std::int64_t samples = 0;          // input samples, 1
+  std::int64_t samples_used = 0;     // samples in the window, 1
+  // reason -> count, the twin's validator counters in a fixed order: nan, out_of_range,
+  // time_backwards, duplicate, glitch, bad_fingerprint (a value dropped from an accepted sample
+  // is counted under nan / out_of_range as the twin counts it).
+  std::vector<std::pair<std::string, std::int64_t>> samples_rejected;
+  std::int64_t sequence_gaps = 0;  // dropouts the twin saw, 1
+  std::int64_t stale_events = 0;   // times the input went stale, 1
+};
+
+// True for each row of `rows` inside the compression window.
+std::vector<bool> CompressionWindow(const std::vector<ReplayRow>& rows,
+                                    const AccuracyConfig& config = {});
+
+Accuracy ComputeAccuracy(const ReplayRun& run, const AccuracyConfig& config = {});
+
+}  // namespace forgetwin::replay

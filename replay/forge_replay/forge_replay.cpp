@@ -1,0 +1,52 @@
+#include "replay/forge_replay/forge_replay.hpp"
+
+#include <stdexcept>
+#include <system_error>
+
+#include "replay/forge_replay/outputs.hpp"
+#include "replay/forge_replay/report_svg.hpp"
+#include "solver/sim/case.hpp"
+
+namespace forgetwin::replay {
+namespace {
+
+void MakeDirectory(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    throw std::runtime_error(dir.string() + ": cannot create the output directory (" +
+                             ec.message() + ")");
+  }
+}
+
+}  // namespace
+
+ReplayResult ReplayToDirectory(const std::filesystem::path& case_path,
+                               const std::filesystem::path& log_path,
+                               const std::filesystem::path& out_dir) {
+  const sim::Case press_case = sim::ReadCase(case_path);
+  const std::vector<lcmt_press_measurement> measurements = ReadMeasurements(log_path);
+  MakeDirectory(out_dir);
+  ReplayResult result;
+  result.case_name = press_case.name;
+  result.log_name = log_path.filename().string();
+  TwinOutputLog log(out_dir / "predictions.lcmlog");
+  try {
+    result.run = RunReplay(press_case.press, measurements, &log);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(case_path.string() + ": " + e.what());
+  }
+  log.Close();
+  result.accuracy = ComputeAccuracy(result.run);
+  WriteTextFile(out_dir / "predictions.csv", FormatPredictionsCsv(result.run.rows));
+  WriteTextFile(out_dir / "accuracy.json",
+                FormatAccuracyJson(result.accuracy, result.case_name, result.log_name));
+  const ReportInfo info{.case_name = result.case_name,
+                        .log_name = result.log_name,
+                        .billet_radius_m = press_case.press.billet.radius,
+                        .billet_height_m = press_case.press.billet.height};
+  WriteTextFile(out_dir / "report.svg", ReportSvg(result.run.rows, result.accuracy, info));
+  return result;
+}
+
+}  // namespace forgetwin::replay

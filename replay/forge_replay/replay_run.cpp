@@ -1,0 +1,226 @@
+#include "replay/forge_replay/replay_run.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <limits>
+#include <stdexcept>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "replay/presslog/csv_reader.hpp"
+#include "replay/presslog/lcm_log.hpp"
+#include "twin/measurement_conversion.hpp"
+#include "twin/twin_node.hpp"
+
+namespace forgetwin::replay {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool IsCsv(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".csv";
+}
+
+// The rejection reason of a sample that moved one of the validator's reject counters.
+SampleStatus RejectedStatus(const twin::ValidatorCounts& before,
+                            const twin::ValidatorCounts& after) {
+  if (after.rejected_time_backwards != before.rejected_time_backwards) {
+    return SampleStatus::kTimeBackwards;
+  }
+  if (after.rejected_duplicate != before.rejected_duplicate) return SampleStatus::kDuplicate;
+  if (after.rejected_glitch != before.rejected_glitch) return SampleStatus::kGlitch;
+  if (after.rejected_out_of_range != before.rejected_out_of_range) {
+    return SampleStatus::kOutOfRange;
+  }
+  if (after.rejected_bad_fingerprint != before.rejected_bad_fingerprint) {
+    return SampleStatus::kBadFingerprint;
+  }
+  return SampleStatus::kNaN;
+}
+
+// An accepted sample: predicted, out of a stroke, or failed; a dropped value moves nan or
+// out_of_range although the sample was accepted.
+SampleStatus AcceptedStatus(const twin::TwinCore& core, const twin::ValidatorCounts& before) {
+  const twin::Phase phase = core.phase();
+  if (phase == twin::Phase::kWaiting || phase == twin::Phase::kApproach) {
+    return SampleStatus::kApproach;
+  }
+  if (core.prediction().solver_status == lcmt_twin_prediction::SOLVER_FAILED) {
+    return SampleStatus::kNoPrediction;
+  }
+  const twin::ValidatorCounts& after = core.counts();
+  if (after.rejected_nan != before.rejected_nan ||
+      after.rejected_out_of_range != before.rejected_out_of_range) {
+    return SampleStatus::kValueDropped;
+  }
+  if (after.missing_load != before.missing_load) return SampleStatus::kMissingLoad;
+  return SampleStatus::kOk;
+}
+
+double Valid(const lcmt_press_measurement& m, std::int16_t bit, double value) {
+  return (m.validity & bit) != 0 ? value : kNaN;
+}
+
+ReplayRow RowFor(const lcmt_press_measurement& m) {
+  ReplayRow row;
+  row.time_s = twin::UtimeToTime(m.utime);
+  row.ram_position_m = Valid(m, lcmt_press_measurement::VALID_RAM_POSITION, m.ram_position_m);
+  row.measured_load_N = Valid(m, lcmt_press_measurement::VALID_LOAD, m.measured_load_N);
+  row.predicted_load_N = row.residual_N = row.true_strain = kNaN;
+  row.mean_plastic_strain = row.max_plastic_strain = row.predicted_temperature_K = kNaN;
+  return row;
+}
+
+void FillPrediction(const lcmt_twin_prediction& p, ReplayRow& row) {
+  row.predicted_load_N = p.predicted_load_N;
+  row.residual_N = row.measured_load_N - p.predicted_load_N;
+  row.true_strain = p.true_strain;
+  row.mean_plastic_strain = p.mean_plastic_strain;
+  row.max_plastic_strain = p.max_plastic_strain;
+  row.predicted_temperature_K = p.predicted_billet_temperature_K;
+}
+
+}  // namespace
+
+const char* ToString(SampleStatus status) {
+  switch (status) {
+    case SampleStatus::kOk:
+      return "ok";
+    case SampleStatus::kValueDropped:
+      return "value_dropped";
+    case SampleStatus::kMissingLoad:
+      return "missing_load";
+    case SampleStatus::kApproach:
+      return "approach";
+    case SampleStatus::kNoPrediction:
+      return "no_prediction";
+    case SampleStatus::kNaN:
+      return "nan";
+    case SampleStatus::kOutOfRange:
+      return "out_of_range";
+    case SampleStatus::kTimeBackwards:
+      return "time_backwards";
+    case SampleStatus::kDuplicate:
+      return "duplicate";
+    case SampleStatus::kGlitch:
+      return "glitch";
+    case SampleStatus::kBadFingerprint:
+      return "bad_fingerprint";
+  }
+  return "unknown";
+}
+
+bool HasPrediction(SampleStatus status) {
+  return status == SampleStatus::kOk || status == SampleStatus::kValueDropped ||
+         status == SampleStatus::kMissingLoad;
+}
+
+std::vector<lcmt_press_measurement> ReadMeasurements(const std::filesystem::path& log) {
+  std::vector<lcmt_press_measurement> out;
+  if (IsCsv(log)) {
+    const std::vector<twin::PressSample> samples = presslog::ReadPressCsv(log);
+    out.reserve(samples.size());
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      out.push_back(twin::ToMeasurement(samples[i], static_cast<std::int64_t>(i)));
+    }
+    return out;
+  }
+  const std::vector<presslog::PressLogEvent> events = presslog::ReadPressLog(log);
+  out.reserve(events.size());
+  for (const presslog::PressLogEvent& e : events)
+    out.push_back(e.measurement);
+  return out;
+}
+
+TwinOutputLog::TwinOutputLog(const std::filesystem::path& path) : path_(path) {
+  const twin::Channels channels = twin::ChannelsWithPrefix(twin::kDefaultChannelPrefix);
+  prediction_channel_ = channels.prediction;
+  field_channel_ = channels.field;
+  status_channel_ = channels.status;
+  log_ = std::make_unique<lcm::LogFile>(path_.string(), "w");
+  if (!log_->good()) {
+    throw std::runtime_error(path_.string() + ": cannot create the LCM log for writing");
+  }
+  prediction_buffer_.resize(static_cast<std::size_t>(lcmt_twin_prediction{}.getEncodedSize()));
+  field_buffer_.resize(static_cast<std::size_t>(lcmt_twin_field{}.getEncodedSize()));
+  status_buffer_.resize(static_cast<std::size_t>(lcmt_twin_status{}.getEncodedSize()));
+}
+
+TwinOutputLog::~TwinOutputLog() = default;
+
+void TwinOutputLog::WriteEvent(const std::string& channel, std::int64_t utime,
+                               const std::uint8_t* data, int size) {
+  if (!log_) throw std::runtime_error(path_.string() + ": write after Close()");
+  lcm::LogEvent event{};
+  event.timestamp = utime;  // press time, not wall-clock time
+  event.channel = channel;
+  event.datalen = size;
+  event.data = const_cast<std::uint8_t*>(data);  // LogFile only reads it
+  if (log_->writeEvent(&event) != 0) {
+    throw std::runtime_error(path_.string() + ": cannot write event " + std::to_string(events_) +
+                             " (disk full?)");
+  }
+  ++events_;
+}
+
+template <typename Message>
+void TwinOutputLog::WriteMessage(const std::string& channel, std::int64_t utime,
+                                 const Message& message, std::vector<std::uint8_t>& buffer) {
+  const int size = static_cast<int>(buffer.size());
+  if (message.encode(buffer.data(), 0, size) != size) {
+    throw std::runtime_error(path_.string() + ": cannot encode a message for " + channel);
+  }
+  WriteEvent(channel, utime, buffer.data(), size);
+}
+
+void TwinOutputLog::WriteReady(const twin::TwinCore& core, std::int64_t press_utime) {
+  if (core.prediction_ready()) {
+    WriteMessage(prediction_channel_, press_utime, core.prediction(), prediction_buffer_);
+  }
+  if (core.field_ready()) WriteMessage(field_channel_, press_utime, core.field(), field_buffer_);
+  if (core.status_ready()) WriteStatus(core, press_utime);
+}
+
+void TwinOutputLog::WriteStatus(const twin::TwinCore& core, std::int64_t press_utime) {
+  WriteMessage(status_channel_, press_utime, core.status(), status_buffer_);
+}
+
+void TwinOutputLog::Close() {
+  if (!log_) return;
+  const bool ok = log_->good();
+  log_.reset();
+  if (!ok) throw std::runtime_error(path_.string() + ": error writing the LCM log");
+}
+
+ReplayRun RunReplay(const solver::PressConfig<double>& press,
+                    const std::vector<lcmt_press_measurement>& measurements, TwinOutputLog* log) {
+  twin::TwinCore core(press);
+  ReplayRun run;
+  run.rows.reserve(measurements.size());
+  std::int64_t press_utime = measurements.empty() ? 0 : measurements.front().utime;
+  for (const lcmt_press_measurement& m : measurements) {
+    const twin::ValidatorCounts before = core.counts();
+    const bool accepted = core.Process(m);
+    ReplayRow row = RowFor(m);
+    row.stroke = core.status().stroke;
+    row.status = accepted ? AcceptedStatus(core, before) : RejectedStatus(before, core.counts());
+    if (HasPrediction(row.status)) FillPrediction(core.prediction(), row);
+    run.rows.push_back(row);
+    // The press clock as the twin sees it: a sample out of order does not turn it back.
+    press_utime = std::max(press_utime, m.utime);
+    if (log != nullptr) log->WriteReady(core, press_utime);
+  }
+  core.Stop("end of log");
+  if (log != nullptr) log->WriteStatus(core, press_utime);
+  run.counts = core.counts();
+  if (!run.rows.empty()) {
+    run.first_time_s = run.rows.front().time_s;
+    run.last_time_s = twin::UtimeToTime(press_utime);
+  }
+  return run;
+}
+
+}  // namespace forgetwin::replay

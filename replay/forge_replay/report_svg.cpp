@@ -1,0 +1,255 @@
+#include "replay/forge_replay/report_svg.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <numbers>
+
+namespace forgetwin::replay {
+namespace {
+
+struct Point {
+  double x = 0, y = 0;
+};
+using Series = std::vector<Point>;
+
+struct Curves {
+  Series load_measured, load_predicted;      // (stroke mm, load kN)
+  Series stress_measured, stress_predicted;  // (true strain, true stress MPa)
+};
+
+// A panel's place on the page (px) and its data ranges.
+struct Panel {
+  double left = 0, top = 0, width = 0, height = 0;  // plot area, px
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;            // data range shown
+  double x_step = 1, y_step = 1;                    // tick spacing, data units
+  double X(double x) const { return left + (x - x0) / (x1 - x0) * width; }
+  double Y(double y) const { return top + height - (y - y0) / (y1 - y0) * height; }
+};
+
+constexpr double kPageWidth = 1100, kPageHeight = 520;  // px
+constexpr const char* kMeasuredColour = "#1f5fbf";
+constexpr const char* kPredictedColour = "#d2461e";
+
+[[gnu::format(printf, 2, 3)]] void Printf(std::string& out, const char* format, ...) {
+  char text[512];
+  va_list args;
+  va_start(args, format);
+  const int n = std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  out.append(text, static_cast<std::size_t>(std::clamp(n, 0, int{sizeof text} - 1)));
+}
+
+std::string Escape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// The index of the deepest accepted ram position: the end of the loading part.
+std::size_t DeepestRow(const std::vector<ReplayRow>& rows) {
+  std::size_t deepest = 0;
+  double deepest_m = -INFINITY;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (HasPrediction(rows[i].status) && rows[i].ram_position_m > deepest_m) {
+      deepest_m = rows[i].ram_position_m;
+      deepest = i;
+    }
+  }
+  return deepest;
+}
+
+// Eq. (2): true stress of load F at stroke s, MPa.
+double TrueStress_MPa(double load_N, double stroke_m, double area0_m2, double height0_m) {
+  return load_N * (height0_m - stroke_m) / (area0_m2 * height0_m) * 1e-6;
+}
+
+Curves CurvesOf(const std::vector<ReplayRow>& rows, const ReportInfo& info) {
+  Curves c;
+  const double area0_m2 = std::numbers::pi * info.billet_radius_m * info.billet_radius_m;
+  const double h0 = info.billet_height_m;
+  const std::size_t end = rows.empty() ? 0 : DeepestRow(rows) + 1;
+  for (std::size_t i = 0; i < end; ++i) {
+    const ReplayRow& r = rows[i];
+    const double s = r.ram_position_m;
+    if (!HasPrediction(r.status) || !(s >= 0.0) || !(s < h0)) continue;
+    const double strain = std::log(h0 / (h0 - s));
+    if (std::isfinite(r.measured_load_N)) {
+      c.load_measured.push_back({s * 1e3, r.measured_load_N * 1e-3});
+      c.stress_measured.push_back({strain, TrueStress_MPa(r.measured_load_N, s, area0_m2, h0)});
+    }
+    if (std::isfinite(r.predicted_load_N)) {
+      c.load_predicted.push_back({s * 1e3, r.predicted_load_N * 1e-3});
+      c.stress_predicted.push_back({strain, TrueStress_MPa(r.predicted_load_N, s, area0_m2, h0)});
+    }
+  }
+  return c;
+}
+
+// A tick spacing of 1, 2 or 5 x 10^k giving about 5 to 10 ticks over `span`.
+double NiceStep(double span) {
+  if (!(span > 0.0)) return 1.0;
+  const double raw = span / 6.0;
+  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
+  const double m = raw / decade;
+  return (m < 1.5 ? 1.0 : m < 3.5 ? 2.0 : m < 7.5 ? 5.0 : 10.0) * decade;
+}
+
+// Data range from 0 (or the data's minimum) to the data's maximum, rounded out to whole ticks.
+void Fit(const Series& a, const Series& b, Panel& p) {
+  double x_lo = 0, x_hi = 0, y_lo = 0, y_hi = 0;
+  for (const Series* s : {&a, &b}) {
+    for (const Point& q : *s) {
+      x_lo = std::min(x_lo, q.x);
+      x_hi = std::max(x_hi, q.x);
+      y_lo = std::min(y_lo, q.y);
+      y_hi = std::max(y_hi, q.y);
+    }
+  }
+  if (!(x_hi > x_lo)) x_hi = x_lo + 1.0;
+  if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
+  p.x_step = NiceStep(x_hi - x_lo);
+  p.y_step = NiceStep(y_hi - y_lo);
+  p.x0 = std::floor(x_lo / p.x_step) * p.x_step;
+  p.x1 = std::ceil(x_hi / p.x_step) * p.x_step;
+  p.y0 = std::floor(y_lo / p.y_step) * p.y_step;
+  p.y1 = std::ceil(y_hi / p.y_step) * p.y_step;
+}
+
+void DrawAxes(std::string& out, const Panel& p, const char* x_label, const char* y_label) {
+  Printf(out,
+         "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"none\" "
+         "stroke=\"#333\"/>\n",
+         p.left, p.top, p.width, p.height);
+  const int nx = static_cast<int>(std::lround((p.x1 - p.x0) / p.x_step));
+  for (int i = 0; i <= nx; ++i) {
+    const double v = p.x0 + i * p.x_step;
+    const double x = p.X(v);
+    Printf(out, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", x,
+           p.top, x, p.top + p.height);
+    Printf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%g</text>\n", x,
+           p.top + p.height + 16, v);
+  }
+  const int ny = static_cast<int>(std::lround((p.y1 - p.y0) / p.y_step));
+  for (int i = 0; i <= ny; ++i) {
+    const double v = p.y0 + i * p.y_step;
+    const double y = p.Y(v);
+    Printf(out, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", p.left,
+           y, p.left + p.width, y);
+    Printf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%g</text>\n", p.left - 6, y + 4,
+           v);
+  }
+  Printf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%s</text>\n",
+         p.left + p.width / 2, p.top + p.height + 40, x_label);
+  Printf(out,
+         "<text transform=\"translate(%.1f,%.1f) rotate(-90)\" text-anchor=\"middle\">%s"
+         "</text>\n",
+         p.left - 50, p.top + p.height / 2, y_label);
+}
+
+void DrawSeries(std::string& out, const Panel& p, const Series& s, const char* colour,
+                const char* dash) {
+  if (s.empty()) return;
+  Printf(out,
+         "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"2\" stroke-dasharray=\"%s\" "
+         "points=\"",
+         colour, dash);
+  for (const Point& q : s)
+    Printf(out, "%.2f,%.2f ", p.X(q.x), p.Y(q.y));
+  out += "\"/>\n";
+}
+
+void DrawLegend(std::string& out, const Panel& p) {
+  const double x = p.left + 14, y = p.top + 18;
+  Printf(out,
+         "<rect x=\"%.1f\" y=\"%.1f\" width=\"150\" height=\"46\" fill=\"white\" "
+         "stroke=\"#999\"/>\n",
+         x - 6, y - 12);
+  Printf(out,
+         "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
+         "stroke-width=\"2\"/>\n",
+         x, y, x + 30, y, kMeasuredColour);
+  Printf(out, "<text x=\"%.1f\" y=\"%.1f\">measured</text>\n", x + 38, y + 4);
+  Printf(out,
+         "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
+         "stroke-width=\"2\" stroke-dasharray=\"6 3\"/>\n",
+         x, y + 22, x + 30, y + 22, kPredictedColour);
+  Printf(out, "<text x=\"%.1f\" y=\"%.1f\">predicted (twin)</text>\n", x + 38, y + 26);
+}
+
+void DrawPanel(std::string& out, Panel p, const Series& measured, const Series& predicted,
+               const char* title, const char* x_label, const char* y_label) {
+  Fit(measured, predicted, p);
+  Printf(out,
+         "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" font-weight=\"bold\">%s"
+         "</text>\n",
+         p.left + p.width / 2, p.top - 10, title);
+  DrawAxes(out, p, x_label, y_label);
+  DrawSeries(out, p, measured, kMeasuredColour, "none");
+  DrawSeries(out, p, predicted, kPredictedColour, "6 3");
+  DrawLegend(out, p);
+}
+
+std::string Percent(double fraction) {
+  char text[32];
+  if (!std::isfinite(fraction)) return "n/a";
+  std::snprintf(text, sizeof text, "%+.1f %%", fraction * 100.0);
+  return text;
+}
+
+}  // namespace
+
+std::string ReportSvg(const std::vector<ReplayRow>& rows, const Accuracy& accuracy,
+                      const ReportInfo& info) {
+  const Curves c = CurvesOf(rows, info);
+  std::string out;
+  Printf(out,
+         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
+         "version=\"1.1\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\" "
+         "font-family=\"sans-serif\" font-size=\"12\">\n",
+         kPageWidth, kPageHeight, kPageWidth, kPageHeight);
+  out += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  std::string title =
+      "forge-replay: case " + Escape(info.case_name) + " on log " + Escape(info.log_name);
+  Printf(out,
+         "<text x=\"%.1f\" y=\"24\" text-anchor=\"middle\" font-size=\"16\" "
+         "font-weight=\"bold\">%s</text>\n",
+         kPageWidth / 2, title.c_str());
+  const std::string mean_abs = std::isfinite(accuracy.mean_abs_rel_error)
+                                   ? Percent(accuracy.mean_abs_rel_error).substr(1)
+                                   : "n/a";
+  Printf(out,
+         "<text x=\"%.1f\" y=\"44\" text-anchor=\"middle\" font-size=\"14\">mean |load "
+         "error| %s, mean signed error %s, over %lld samples of the compression window"
+         "</text>\n",
+         kPageWidth / 2, mean_abs.c_str(), Percent(accuracy.mean_signed_rel_error).c_str(),
+         static_cast<long long>(accuracy.samples_used));
+  DrawPanel(out, Panel{.left = 90, .top = 90, .width = 420, .height = 340}, c.load_measured,
+            c.load_predicted, "Press load against stroke", "stroke (ram position) [mm]",
+            "load [kN]");
+  DrawPanel(out, Panel{.left = 640, .top = 90, .width = 420, .height = 340}, c.stress_measured,
+            c.stress_predicted, "True stress against true strain (uniform deformation)",
+            "true strain ln(H0/H) [-]", "true stress F H / (A0 H0) [MPa]");
+  out += "</svg>\n";
+  return out;
+}
+
+}  // namespace forgetwin::replay

@@ -1,0 +1,144 @@
+// Benchmark of the twin's cycle (issue 6): message received to prediction published, with the
+// default case (cases/axial-673K-2.54mm_s-calibrated.toml), for press input at 100 Hz and 1 kHz.
+//
+// One benchmark iteration plays a whole stroke (0.5 s approach, the case's forming to 50 %,
+// 0.5 s retraction; 1 um position noise) into a TwinNode on memq://. Per measurement, timed:
+//   cycle   = lcm_handle of the measurement: decode, validate, filter, stroke logic, the solver's
+//             steps to the measurement's time, outputs, fields, status, encode, lcm_publish;
+//   solver  = the same solver steps (a second press model replaying the twin's model's
+//             AdvanceTo / Reset calls), timed alone;
+//   beyond  = cycle - solver: the processing the twin adds to the solver's own steps.
+// Counters (microseconds per measurement): cycle_median_us, cycle_p99_us (wall clock: what the
+// floor sees, preemption by other processes included), cpu_median_us, cpu_p99_us (this thread's
+// CPU time for the same cycle), beyond_median_us, beyond_p99_us (CPU time, cycle - solver), and
+// rtf = press time / summed wall-clock cycle time (> 1: faster than the press).
+#include <lcm/lcm.h>
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "solver/sim/case.hpp"
+#include "twin/twin_core.hpp"
+#include "twin/twin_node.hpp"
+
+namespace {
+
+namespace twin = forgetwin::twin;
+using Clock = std::chrono::steady_clock;
+using Model = twin::TwinCore::Model;
+
+const forgetwin::sim::Case& DefaultCase() {
+  static const forgetwin::sim::Case c =
+      forgetwin::sim::ReadCase(FORGETWIN_SOURCE_DIR "/cases/axial-673K-2.54mm_s-calibrated.toml");
+  return c;
+}
+
+// The 673 K log's motion at `rate_hz`: from -0.5 s x v down to the case's end stroke, back up
+// for 0.5 s; 1 um Gaussian noise (seed 1).
+std::vector<forgetwin::lcmt_press_measurement> Stroke(const forgetwin::sim::Case& c, int rate_hz) {
+  const double v = c.run.ram_speed, end = c.run.end_stroke;
+  const double t_reverse = 0.5 + end / v, duration = t_reverse + 0.5;
+  const std::int64_t period_us = 1'000'000 / rate_hz;
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> noise(0.0, 1e-6);
+  std::vector<forgetwin::lcmt_press_measurement> out;
+  for (std::int64_t k = 0; static_cast<double>(k * period_us) * 1e-6 <= duration; ++k) {
+    const double t = static_cast<double>(k * period_us) * 1e-6;
+    forgetwin::lcmt_press_measurement m{};
+    m.utime = k * period_us;
+    m.sequence = k;
+    m.ram_position_m = (t <= t_reverse ? v * (t - 0.5) : end - v * (t - t_reverse)) + noise(rng);
+    m.measured_load_N = 0;
+    m.billet_temperature_K = m.top_die_temperature_K = m.bottom_die_temperature_K =
+        c.press.initial_temperature;
+    m.validity = forgetwin::lcmt_press_measurement::VALID_ALL;
+    out.push_back(m);
+  }
+  return out;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+double Micro(Clock::duration d) {
+  return std::chrono::duration<double, std::micro>(d).count();
+}
+
+// This thread's CPU time, us: not advanced while another process has the core.
+double ThreadCpuMicro() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) * 1e-3;
+}
+
+void BM_TwinCycle(benchmark::State& state) {
+  const auto rate = static_cast<int>(state.range(0));
+  const forgetwin::sim::Case& c = DefaultCase();
+  const auto input = Stroke(c, rate);
+  std::vector<std::vector<std::uint8_t>> bytes;
+  for (const auto& m : input) {
+    bytes.emplace_back(static_cast<std::size_t>(m.getEncodedSize()));
+    m.encode(bytes.back().data(), 0, static_cast<int>(bytes.back().size()));
+  }
+  std::vector<double> cycle(input.size()), cpu(input.size()), beyond(input.size());
+  double press_s = 0, wall_s = 0;
+  for (auto _ : state) {
+    lcm_t* lcm = lcm_create("memq://");
+    auto core = std::make_unique<twin::TwinCore>(c.press);
+    auto node = std::make_unique<twin::TwinNode>(
+        lcm, *core, twin::ChannelsWithPrefix(twin::kDefaultChannelPrefix));
+    Model reference(c.press);
+    const char* channel = node->channels().measurement.c_str();
+    for (std::size_t i = 0; i < input.size(); ++i) {
+      lcm_publish(lcm, channel, bytes[i].data(), static_cast<unsigned int>(bytes[i].size()));
+      const std::int64_t steps_before = core->model().solver().state().steps;
+      const auto t0 = Clock::now();
+      const double c0 = ThreadCpuMicro();
+      lcm_handle(lcm);
+      const double c1 = ThreadCpuMicro();
+      const auto t1 = Clock::now();
+      // Replay the twin model's motion on the reference model, timed alone.
+      const auto& st = core->model().solver().state();
+      if (st.steps < steps_before || st.time < reference.solver().state().time) {
+        reference.Reset(c.press.initial_temperature);
+      }
+      const double stroke = core->model().Outputs().stroke;
+      const double s0 = ThreadCpuMicro();
+      if (st.time > reference.solver().state().time) reference.AdvanceTo(st.time, stroke);
+      const double s1 = ThreadCpuMicro();
+      cycle[i] = Micro(t1 - t0);
+      cpu[i] = c1 - c0;
+      beyond[i] = std::max(0.0, cpu[i] - (s1 - s0));
+      while (lcm_handle_timeout(lcm, 0) > 0) {
+      }  // the twin's own messages, dispatched to nobody
+    }
+    node.reset();
+    lcm_destroy(lcm);
+    press_s = static_cast<double>(input.back().utime) * 1e-6;
+    wall_s = 0;
+    for (const double us : cycle)
+      wall_s += us * 1e-6;
+  }
+  state.counters["cycle_median_us"] = Percentile(cycle, 0.5);
+  state.counters["cycle_p99_us"] = Percentile(cycle, 0.99);
+  state.counters["cpu_median_us"] = Percentile(cpu, 0.5);
+  state.counters["cpu_p99_us"] = Percentile(cpu, 0.99);
+  state.counters["beyond_median_us"] = Percentile(beyond, 0.5);
+  state.counters["beyond_p99_us"] = Percentile(beyond, 0.99);
+  state.counters["rtf"] = press_s / wall_s;
+  state.counters["measurements"] = static_cast<double>(input.size());
+}
+BENCHMARK(BM_TwinCycle)->Arg(100)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

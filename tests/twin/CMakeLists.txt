@@ -1,0 +1,44 @@
+# --- twin (twin/): validation, ram filter, strokes, fields, the core, the LCM node, forge-twin ---
+set(TWIN_TEST_LIBS ft_twin ft_presslog ft_case forgetwin_strict)
+forgetwin_add_test(NAME test_twin_validator SOURCES input_validator_test.cpp
+  LIBS ${TWIN_TEST_LIBS} LABELS unit)
+forgetwin_add_test(NAME test_twin_ram_filter SOURCES ram_filter_test.cpp
+  LIBS ${TWIN_TEST_LIBS} LABELS unit)
+forgetwin_add_test(NAME test_twin_stroke_tracker SOURCES stroke_tracker_test.cpp
+  LIBS ${TWIN_TEST_LIBS} LABELS unit)
+forgetwin_add_test(NAME test_twin_field_sampler SOURCES field_sampler_test.cpp
+  LIBS ${TWIN_TEST_LIBS} LABELS unit)
+forgetwin_add_test(NAME test_twin_core SOURCES twin_core_test.cpp
+  LIBS ${TWIN_TEST_LIBS} LABELS unit)
+forgetwin_add_test(NAME test_twin_node SOURCES twin_node_test.cpp
+  LIBS ft_twin_node ${TWIN_TEST_LIBS} LABELS unit)
+# Makes its own private network namespace for udpm (skips where it cannot).
+forgetwin_add_test(NAME test_twin_node_udpm SOURCES twin_node_udpm_test.cpp
+  LIBS ft_twin_node ${TWIN_TEST_LIBS} LABELS unit)
+forgetwin_add_test(NAME test_forge_twin_cli SOURCES forge_twin_cli_test.cpp
+  LIBS forgetwin_strict GTest::gmock LABELS integration)
+target_compile_definitions(test_forge_twin_cli PRIVATE FORGE_TWIN="$<TARGET_FILE:forge-twin>")
+add_dependencies(test_forge_twin_cli forge-twin)
+
+# Live test with lcm-logplayer / lcm-logger in a private network namespace (exit 77: skipped).
+add_executable(twin_live_check twin_live_check.cpp)
+target_link_libraries(twin_live_check PRIVATE ft_twin ft_presslog ft_case lcm_transport
+  forgetwin_strict)
+add_test(NAME twin_live_lcm_tools
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/twin_live_test.sh
+    $<TARGET_FILE:forge-twin> $<TARGET_FILE:forge-log-convert> $<TARGET_FILE:twin_live_check>
+    ${CMAKE_CURRENT_SOURCE_DIR}/data/twin-673K.toml
+    ${PROJECT_SOURCE_DIR}/tests/data/press-logs/axial-7075-673K-2.54mm_s.csv
+    ${CMAKE_CURRENT_BINARY_DIR}/live)
+set_tests_properties(twin_live_lcm_tools PROPERTIES
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+add_custom_target(twin_live_test_deps DEPENDS forge-twin forge-log-convert twin_live_check)
+
+# Benchmark (its source sits with the other benchmarks in tests/bench/).
+forgetwin_add_benchmark(NAME bench_twin SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/twin_bench.cpp
+  LIBS ft_twin_node ft_case forgetwin_strict
+  SMOKE_ARGS --benchmark_filter=BM_TwinCycle/100/)
+if(TARGET bench_twin)  # benchmarks are off in the sanitizer build
+  target_compile_definitions(bench_twin PRIVATE FORGETWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+# --- end twin ---

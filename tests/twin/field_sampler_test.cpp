@@ -1,0 +1,84 @@
+// twin/field_sampler: the r-z grid of lcmt_twin_field shows the billet's outline (finite values
+// inside, NaN outside) and the particles' values; sampling allocates nothing.
+#include "twin/field_sampler.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "tests/support/heap_guard.hpp"
+#include "tests/twin/twin_test_support.hpp"
+
+namespace forgetwin::twin {
+namespace {
+
+using Model = FieldSampler::Model;
+
+// At rest the billet fills r <= R0, 0 <= z <= H0: with the default grid (r to 2 R0) the points
+// with r <= R0 (within 1e-9 m) are finite, at the billet's temperature, with no plastic strain;
+// the others are NaN.
+TEST(FieldSampler, ReferenceBilletFillsItsCylinderAndNothingElse) {
+  const auto& press = test::TestCase().press;
+  Model model(press);
+  FieldSampler sampler(FieldConfig{}, model);
+  auto field = std::make_unique<lcmt_twin_field>();
+  sampler.Sample(model, *field);
+  ASSERT_EQ(field->nr, 32);
+  ASSERT_EQ(field->nz, 64);
+  EXPECT_DOUBLE_EQ(field->dr_m, 2 * press.billet.radius / 31);
+  EXPECT_DOUBLE_EQ(field->dz_m, press.billet.height / 63);
+  int inside = 0;
+  for (int i = 0; i < field->nr; ++i) {
+    for (int j = 0; j < field->nz; ++j) {
+      const double r = i * field->dr_m;
+      const bool in = r <= press.billet.radius + 1e-9;
+      EXPECT_EQ(std::isfinite(field->temperature_K[i][j]), in) << i << "," << j;
+      if (!in) continue;
+      ++inside;
+      EXPECT_FLOAT_EQ(field->temperature_K[i][j], static_cast<float>(press.initial_temperature));
+      EXPECT_EQ(field->plastic_strain[i][j], 0.0f);
+    }
+  }
+  EXPECT_EQ(inside, 16 * 64);  // r = 0 .. R0 in 16 of the 32 columns (R0 = 15.5 dr)
+}
+
+// Compressed to half height (the 673 K test's end), no grid point above the top die (z above
+// H0 / 2 + one grid spacing) is inside the billet, and the bulged billet reaches beyond R0.
+TEST(FieldSampler, CompressedBilletShowsItsNewOutline) {
+  const auto& press = test::TestCase().press;
+  Model model(press);
+  const double H0 = press.billet.height;
+  const double speed = press.max_ram_speed;
+  for (int k = 1; k <= 50; ++k)
+    model.AdvanceTo(0.1 * k * (0.5 * H0 / speed) / 5.0, 0.01 * k * H0);
+  FieldSampler sampler(FieldConfig{}, model);
+  auto field = std::make_unique<lcmt_twin_field>();
+  sampler.Sample(model, *field);
+  bool above = false, beyond = false;
+  for (int i = 0; i < field->nr; ++i) {
+    for (int j = 0; j < field->nz; ++j) {
+      if (!std::isfinite(field->plastic_strain[i][j])) continue;
+      above = above || j * field->dz_m > 0.5 * H0 + field->dz_m;
+      beyond = beyond || i * field->dr_m > press.billet.radius * 1.05;
+    }
+  }
+  EXPECT_FALSE(above);
+  EXPECT_TRUE(beyond);
+}
+
+TEST(FieldSampler, SamplingAllocatesNothing) {
+  Model model(test::TestCase().press);
+  FieldSampler sampler(FieldConfig{}, model);
+  auto field = std::make_unique<lcmt_twin_field>();
+  EXPECT_NO_HEAP_ALLOCATION(sampler.Sample(model, *field));
+}
+
+TEST(FieldSampler, GridLargerThanTheMessageIsRejected) {
+  Model model(test::TestCase().press);
+  FieldConfig c;
+  c.nz = 65;
+  EXPECT_THROW(FieldSampler(c, model), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace forgetwin::twin

@@ -1,0 +1,188 @@
+// Helper of the live integration test (twin_live_test.sh): the in-process replay it compares
+// against, and the waits on lcm-logger's growing log.
+//
+//   twin_live_check probe URL RECORDED [DEADLINE_S]
+//       publishes a probe on channel TWIN_LIVE_PROBE until RECORDED holds one (the logger is
+//       recording), exit 1 at the deadline.
+//   twin_live_check wait URL RECORDED CHANNEL COUNT [DEADLINE_S]
+//       waits until RECORDED holds COUNT events on CHANNEL, exit 1 at the deadline.
+//   twin_live_check wait-stopped URL RECORDED STATUS_CHANNEL [DEADLINE_S]
+//       waits until RECORDED holds a status with state STOPPED.
+//   twin_live_check expect CASE PRESS_LOG
+//       prints the number of predictions the in-process replay of PRESS_LOG gives.
+//   twin_live_check compare CASE PRESS_LOG RECORDED PREDICTION_CHANNEL
+//       replays PRESS_LOG (an LCM log of press measurements) through an in-process TwinCore and
+//       compares its predictions with those on PREDICTION_CHANNEL of RECORDED: exit 0 if they are
+//       the same number and identical byte for byte (so identical predicted loads), else 1.
+//
+// The waits poll the file (every 20 ms, bounded by the deadline): lcm-logger writes it from
+// another process, and there is nothing else to block on. Each poll also publishes a probe on
+// URL: lcm-logger flushes its file only when it writes an event, so without more traffic the
+// last messages would stay in its buffer until it exits.
+#include <lcm/lcm.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "forgetwin/lcmt_twin_prediction.hpp"
+#include "forgetwin/lcmt_twin_status.hpp"
+#include "replay/presslog/lcm_log.hpp"
+#include "solver/sim/case.hpp"
+#include "twin/twin_core.hpp"
+
+namespace {
+
+namespace twin = forgetwin::twin;
+using Bytes = std::vector<std::uint8_t>;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kProbeChannel = "TWIN_LIVE_PROBE";
+
+// Payloads of the events on `channel` of the LCM log at `path` (a partly written last event is
+// not returned).
+std::vector<Bytes> Events(const std::string& path, const std::string& channel) {
+  std::vector<Bytes> out;
+  lcm::LogFile log(path, "r");
+  if (!log.good()) return out;
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (e->channel != channel) continue;
+    const auto* data = static_cast<const std::uint8_t*>(e->data);
+    out.emplace_back(data, data + e->datalen);
+  }
+  return out;
+}
+
+double Seconds(const char* text) {
+  return text != nullptr ? std::atof(text) : 30.0;
+}
+
+template <typename Done>
+int WaitFor(double deadline_s, Done&& done, const char* what) {
+  const auto end = Clock::now() + std::chrono::duration<double>(deadline_s);
+  while (!done()) {
+    if (Clock::now() > end) {
+      std::fprintf(stderr, "twin_live_check: timed out after %.0f s waiting for %s\n", deadline_s,
+                   what);
+      return 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return 0;
+}
+
+// Publishes probes on `url` until `done()` or the deadline.
+template <typename Done>
+int PokeUntil(const std::string& url, double deadline_s, Done&& done, const char* what) {
+  lcm_t* lcm = lcm_create(url.c_str());
+  if (lcm == nullptr) {
+    std::fprintf(stderr, "twin_live_check: cannot open %s\n", url.c_str());
+    return 1;
+  }
+  const std::uint8_t probe[4] = {'p', 'i', 'n', 'g'};
+  const int status = WaitFor(
+      deadline_s,
+      [&] {
+        lcm_publish(lcm, kProbeChannel, probe, sizeof probe);
+        return done();
+      },
+      what);
+  lcm_destroy(lcm);
+  return status;
+}
+
+bool HasStopped(const std::string& recorded, const std::string& channel) {
+  for (const Bytes& b : Events(recorded, channel)) {
+    forgetwin::lcmt_twin_status s{};
+    if (s.decode(b.data(), 0, static_cast<int>(b.size())) > 0 &&
+        s.state == forgetwin::lcmt_twin_status::STOPPED) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// The predictions of an in-process replay, encoded.
+std::vector<Bytes> Replay(const std::string& case_path, const std::string& press_log) {
+  const forgetwin::sim::Case c = forgetwin::sim::ReadCase(case_path);
+  twin::TwinCore core(c.press);
+  std::vector<Bytes> out;
+  forgetwin::presslog::PressLogReader reader(press_log);
+  for (forgetwin::presslog::PressLogEvent e; reader.Next(e);) {
+    if (!core.Process(e.measurement)) continue;
+    Bytes b(static_cast<std::size_t>(core.prediction().getEncodedSize()));
+    core.prediction().encode(b.data(), 0, static_cast<int>(b.size()));
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+int Compare(const std::string& case_path, const std::string& press_log, const std::string& recorded,
+            const std::string& channel) {
+  const std::vector<Bytes> expected = Replay(case_path, press_log);
+  const std::vector<Bytes> live = Events(recorded, channel);
+  int differences = 0;
+  double worst_load_difference = 0;
+  for (std::size_t i = 0; i < std::min(expected.size(), live.size()); ++i) {
+    if (expected[i] == live[i]) continue;
+    forgetwin::lcmt_twin_prediction a{}, b{};
+    a.decode(expected[i].data(), 0, static_cast<int>(expected[i].size()));
+    b.decode(live[i].data(), 0, static_cast<int>(live[i].size()));
+    if (differences++ < 5) {
+      std::fprintf(stderr, "prediction %zu differs: utime %lld / %lld, load %.17g / %.17g N\n", i,
+                   static_cast<long long>(a.utime), static_cast<long long>(b.utime),
+                   a.predicted_load_N, b.predicted_load_N);
+    }
+    worst_load_difference =
+        std::max(worst_load_difference, std::abs(a.predicted_load_N - b.predicted_load_N));
+  }
+  std::printf(
+      "twin_live_check: %zu predictions in-process, %zu recorded live, %d differ "
+      "(largest load difference %.3g N)\n",
+      expected.size(), live.size(), differences, worst_load_difference);
+  return expected.size() == live.size() && differences == 0 && !expected.empty() ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const std::string mode = argc > 1 ? argv[1] : "";
+    if (mode == "probe" && argc >= 4) {
+      const std::string recorded = argv[3];
+      return PokeUntil(
+          argv[2], Seconds(argv[4]), [&] { return !Events(recorded, kProbeChannel).empty(); },
+          "lcm-logger to record a probe");
+    }
+    if (mode == "wait" && argc >= 6) {
+      const std::string recorded = argv[3], channel = argv[4];
+      const std::size_t count = std::strtoul(argv[5], nullptr, 10);
+      return PokeUntil(
+          argv[2], Seconds(argv[6]), [&] { return Events(recorded, channel).size() >= count; },
+          "the recorded predictions");
+    }
+    if (mode == "wait-stopped" && argc >= 5) {
+      const std::string recorded = argv[3], channel = argv[4];
+      return PokeUntil(
+          argv[2], Seconds(argv[5]), [&] { return HasStopped(recorded, channel); },
+          "a STOPPED status");
+    }
+    if (mode == "expect" && argc == 4) {
+      std::printf("%zu\n", Replay(argv[2], argv[3]).size());
+      return 0;
+    }
+    if (mode == "compare" && argc == 6) return Compare(argv[2], argv[3], argv[4], argv[5]);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "twin_live_check: error: %s\n", e.what());
+    return 1;
+  }
+  std::fprintf(stderr, "usage: see tests/twin/twin_live_check.cpp\n");
+  return 2;
+}

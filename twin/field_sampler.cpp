@@ -1,0 +1,112 @@
+#include "twin/field_sampler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace forgetwin::twin {
+
+namespace {
+
+// A grid point on a cell's edge (the axis, the billet's top and bottom faces at rest) counts as
+// inside: the containment test allows this relative slack on dx / 2.
+constexpr double kEdgeSlack = 1e-9;
+
+void CheckGridSize(int n, int max, const char* name) {
+  if (n < 2 || n > max) {
+    throw std::invalid_argument(std::string("field: ") + name + " = " + std::to_string(n) +
+                                " grid points; expected 2.." + std::to_string(max) +
+                                " (the arrays of lcmt_twin_field)");
+  }
+}
+
+int ClampIndex(double index, int n) {
+  if (!(index > 0.0)) return 0;
+  if (index > static_cast<double>(n - 1)) return n - 1;
+  return static_cast<int>(index);
+}
+
+}  // namespace
+
+FieldSampler::FieldSampler(const FieldConfig& config, const Model& model) : config_(config) {
+  CheckGridSize(config.nr, lcmt_twin_field::MAX_NR, "nr");
+  CheckGridSize(config.nz, lcmt_twin_field::MAX_NZ, "nz");
+  if (!(config.radius_over_billet >= 1.0 && config.radius_over_billet <= 10.0)) {
+    throw std::invalid_argument(
+        "field: radius_over_billet = " + std::to_string(config.radius_over_billet) +
+        "; expected a ratio in [1, 10]");
+  }
+  if (!(config.interval_s > 0.0)) {
+    throw std::invalid_argument("field: interval_s = " + std::to_string(config.interval_s) +
+                                " s; expected > 0 s");
+  }
+  const auto& billet = model.config().billet;
+  dr_ = config.radius_over_billet * billet.radius / (config.nr - 1);
+  dz_ = billet.height / (config.nz - 1);
+  half_cell_ = 0.5 * model.particles().spacing;
+  const auto points = static_cast<std::size_t>(config.nr * config.nz);
+  best_d2_.assign(points, 0.0);
+  owner_.assign(points, -1);
+}
+
+// Marks the grid points inside particle i's deformed cell. The cell's bounding box is
+// |F| (dx/2, dx/2) around x_i (|F| taken element-wise); each point in it is mapped back by F^-1.
+void FieldSampler::Scatter(const Model& model, std::size_t i) {
+  const auto& state = model.solver().state();
+  const Eigen::Matrix2d F = state.F[i].topLeftCorner<2, 2>();
+  const double det = F.determinant();
+  if (!(det > 0.0) || !std::isfinite(det)) return;  // an inverted cell has no inside
+  const Eigen::Matrix2d Finv = F.inverse();
+  const Eigen::Vector2d x = state.x[i];
+  const double h = half_cell_ * (1.0 + 1e3 * kEdgeSlack);  // a little wider than the test below
+  const Eigen::Vector2d reach = F.cwiseAbs() * Eigen::Vector2d(h, h);
+  const int i0 = ClampIndex(std::ceil((x[0] - reach[0]) / dr_), config_.nr);
+  const int i1 = ClampIndex(std::floor((x[0] + reach[0]) / dr_), config_.nr);
+  const int j0 = ClampIndex(std::ceil((x[1] - reach[1]) / dz_), config_.nz);
+  const int j1 = ClampIndex(std::floor((x[1] + reach[1]) / dz_), config_.nz);
+  const double limit = half_cell_ * (1.0 + kEdgeSlack);
+  for (int a = i0; a <= i1; ++a) {
+    for (int b = j0; b <= j1; ++b) {
+      const Eigen::Vector2d d(a * dr_ - x[0], b * dz_ - x[1]);
+      const Eigen::Vector2d q = Finv * d;  // reference offset from the particle, m
+      if (std::abs(q[0]) > limit || std::abs(q[1]) > limit) continue;
+      const auto k = static_cast<std::size_t>(a * config_.nz + b);
+      const double d2 = d.squaredNorm();
+      if (owner_[k] < 0 || d2 < best_d2_[k]) {
+        owner_[k] = static_cast<std::int32_t>(i);
+        best_d2_[k] = d2;
+      }
+    }
+  }
+}
+
+void FieldSampler::Sample(const Model& model, lcmt_twin_field& out) {
+  std::fill(owner_.begin(), owner_.end(), -1);
+  const auto& state = model.solver().state();
+  for (std::size_t i = 0; i < state.x.size(); ++i)
+    Scatter(model, i);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  out.nr = static_cast<std::int16_t>(config_.nr);
+  out.nz = static_cast<std::int16_t>(config_.nz);
+  out.dr_m = dr_;
+  out.dz_m = dz_;
+  out.origin_r_m = 0.0;
+  out.origin_z_m = 0.0;
+  for (int a = 0; a < config_.nr; ++a) {
+    for (int b = 0; b < config_.nz; ++b) {
+      const std::int32_t p = owner_[static_cast<std::size_t>(a * config_.nz + b)];
+      if (p < 0) {
+        out.plastic_strain[a][b] = nan;
+        out.temperature_K[a][b] = nan;
+        continue;
+      }
+      const auto pi = static_cast<std::size_t>(p);
+      out.plastic_strain[a][b] = static_cast<float>(state.plastic[pi].plastic_strain);
+      out.temperature_K[a][b] = static_cast<float>(state.temperature[pi]);
+    }
+  }
+}
+
+}  // namespace forgetwin::twin

@@ -1,0 +1,166 @@
+// forge-twin: the live digital twin of the press on an LCM bus (issue 6).
+//
+//   forge-twin --case CASE.toml [--lcm-url URL] [--channel-prefix P] [--field-interval S]
+//              [--max-steps-per-sample N]
+//
+// Subscribes to P + "PRESS_MEASUREMENT" and publishes P + "TWIN_PREDICTION" (one per accepted
+// measurement), P + "TWIN_FIELD" (every S seconds of press time) and P + "TWIN_STATUS" (1 Hz of
+// press time and on every change). Message time drives the model; the wall clock is never read.
+// SIGINT / SIGTERM: the cycle in progress finishes, a final status (STOPPED) is published, exit 0.
+//
+// Exit status: 0 after a signal; 2 bad arguments, case file, channel prefix or LCM URL (the
+// message names it); 1 if the LCM loop fails.
+#include <lcm/lcm.h>
+
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "solver/sim/case.hpp"
+#include "twin/twin_core.hpp"
+#include "twin/twin_node.hpp"
+
+namespace {
+
+constexpr int kLoopFailure = 1;
+constexpr int kBadInput = 2;
+constexpr int kPollMs = 100;  // lcm_handle_timeout: how often the stop flag is looked at
+
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void OnSignal(int signal) {
+  g_signal = signal;
+}
+
+// Without SA_RESTART, so that a signal interrupts the wait for the next message at once.
+void InstallSignalHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+const char* SignalName(int signal) {
+  return signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";
+}
+
+struct Options {
+  std::string case_path;
+  std::string lcm_url;
+  std::string channel_prefix{forgetwin::twin::kDefaultChannelPrefix};
+  double field_interval_s = forgetwin::twin::FieldConfig{}.interval_s;
+  std::int64_t max_steps_per_sample = 0;
+};
+
+// Returns the exit status, or -1 when the arguments parsed.
+int ParseArguments(CLI::App& app, Options& o, int argc, char** argv) {
+  app.add_option("--case", o.case_path, "press case file (TOML, solver/sim/case.hpp)")->required();
+  app.add_option("--lcm-url", o.lcm_url,
+                 "LCM URL, e.g. udpm://239.255.76.67:7667?ttl=0 (default: $LCM_DEFAULT_URL, "
+                 "else LCM's UDP multicast default)");
+  app.add_option("--channel-prefix", o.channel_prefix, "prefix of the four channel names")
+      ->capture_default_str();
+  app.add_option("--field-interval", o.field_interval_s, "press time between field messages, s")
+      ->capture_default_str();
+  app.add_option("--max-steps-per-sample", o.max_steps_per_sample,
+                 "solver steps allowed per measurement (0 = no limit); the rest is caught up "
+                 "later, reported as lag_s and SOLVER_BEHIND")
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kBadInput;
+  }
+  return -1;
+}
+
+void PrintSummary(const forgetwin::twin::TwinCore& core, const forgetwin::twin::TwinNode& node) {
+  const auto& c = core.counts();
+  std::printf(
+      "forge-twin: stopped after %lld messages: accepted %lld; rejected nan %lld, out of range "
+      "%lld, time backwards %lld, duplicate %lld, glitch %lld, bad fingerprint %lld; "
+      "sequence gaps %lld, stale events %lld; strokes %d; publish errors %lld\n",
+      static_cast<long long>(node.messages()), static_cast<long long>(c.accepted),
+      static_cast<long long>(c.rejected_nan), static_cast<long long>(c.rejected_out_of_range),
+      static_cast<long long>(c.rejected_time_backwards),
+      static_cast<long long>(c.rejected_duplicate), static_cast<long long>(c.rejected_glitch),
+      static_cast<long long>(c.rejected_bad_fingerprint), static_cast<long long>(c.sequence_gaps),
+      static_cast<long long>(c.stale_events), static_cast<int>(core.status().stroke),
+      static_cast<long long>(node.publish_errors()));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace twin = forgetwin::twin;
+  CLI::App app{"The live digital twin of the forging press over LCM."};
+  Options o;
+  if (const int status = ParseArguments(app, o, argc, argv); status >= 0) return status;
+
+  twin::Channels channels;
+  forgetwin::sim::Case press_case;
+  try {
+    channels = twin::ChannelsWithPrefix(o.channel_prefix);
+    press_case = forgetwin::sim::ReadCase(o.case_path);
+  } catch (const std::exception& e) {
+    std::cerr << "forge-twin: error: " << e.what() << '\n';
+    return kBadInput;
+  }
+  twin::TwinConfig config;
+  config.field.interval_s = o.field_interval_s;
+  config.max_steps_per_sample = o.max_steps_per_sample;
+  std::unique_ptr<twin::TwinCore> core;
+  try {
+    core = std::make_unique<twin::TwinCore>(press_case.press, config);
+  } catch (const std::exception& e) {
+    std::cerr << "forge-twin: error: case " << o.case_path << ": " << e.what() << '\n';
+    return kBadInput;
+  }
+
+  lcm_t* lcm = lcm_create(o.lcm_url.empty() ? nullptr : o.lcm_url.c_str());
+  if (lcm == nullptr) {
+    std::cerr << "forge-twin: error: cannot open the LCM URL '" << o.lcm_url
+              << "'; expected e.g. udpm://239.255.76.67:7667?ttl=0 or memq:// (a udpm URL also "
+                 "needs a multicast route)\n";
+    return kBadInput;
+  }
+  InstallSignalHandlers();
+  int exit_status = 0;
+  {
+    twin::TwinNode node(lcm, *core, channels);
+    node.PublishStatus();  // WAITING: the floor sees the twin before the first measurement
+    std::printf("forge-twin: listening on %s for %s; publishing %s, %s, %s\n",
+                o.lcm_url.empty() ? "the default LCM URL" : o.lcm_url.c_str(),
+                channels.measurement.c_str(), channels.prediction.c_str(), channels.field.c_str(),
+                channels.status.c_str());
+    const twin::RamFilterConfig& filter = core->ram_filter_config();
+    std::printf(
+        "forge-twin: case %s: %zu particles, time step %.4g s; ram filter window %.4g s, "
+        "tau %.4g s; input stale after %.4g s\n",
+        o.case_path.c_str(), core->model().particles().size(), core->model().time_step(),
+        filter.window_s, filter.position_time_constant_s, filter.hold_s);
+    std::fflush(stdout);
+    while (g_signal == 0) {
+      if (lcm_handle_timeout(lcm, kPollMs) < 0 && g_signal == 0) {
+        std::fprintf(stderr, "forge-twin: error: the LCM loop failed on %s\n", o.lcm_url.c_str());
+        exit_status = kLoopFailure;
+        break;
+      }
+    }
+    core->Stop(exit_status == 0 ? SignalName(g_signal) : "LCM loop failure");
+    node.PublishStatus();
+    PrintSummary(*core, node);
+  }
+  lcm_destroy(lcm);
+  return exit_status;
+}

@@ -1,0 +1,158 @@
+// The twin's core (issue 6): press measurements in, the press model advanced in step with the
+// press, prediction / field / status messages out. No LCM transport, no clock, no I/O: the
+// message's utime is the only time, so the same measurements give the same messages bit for bit,
+// live or replayed. All memory is sized in the constructor; Process() allocates nothing.
+//
+// Per message:
+//   validate (twin/input_validator.hpp) -> rejected: counted, the status may be due, done.
+//   accepted: ram position -> filter (twin/ram_filter.hpp) -> die position and velocity
+//     -> stroke recognition (twin/stroke_tracker.hpp):
+//        approach starts: the model is reset to its reference state (the next billet) at the
+//          latest valid billet temperature;
+//        contact: a new stroke; reset again at the billet temperature measured now; the
+//          stroke's time origin is the interpolated instant the die crossed 0;
+//        contact, forming, retraction: the model is advanced to this sample's press time
+//          (relative to the stroke's origin) with the top die moving linearly to the filtered
+//          position and the dies at their latest valid measured temperatures;
+//     -> prediction (always), field (every field.interval_s of press time), status (every
+//        status_interval_s of press time, on every change of state and on a new kind of error).
+// The model's time within a stroke is computed from utime differences only, so a stroke gives
+// the same predictions wherever it falls in a log.
+#pragma once
+
+#include <cstdarg>
+#include <cstdint>
+
+#include "forgetwin/lcmt_press_measurement.hpp"
+#include "forgetwin/lcmt_twin_field.hpp"
+#include "forgetwin/lcmt_twin_prediction.hpp"
+#include "forgetwin/lcmt_twin_status.hpp"
+#include "solver/press_model.hpp"
+#include "twin/field_sampler.hpp"
+#include "twin/input_validator.hpp"
+#include "twin/ram_filter.hpp"
+#include "twin/stroke_tracker.hpp"
+
+namespace forgetwin::twin {
+
+struct TwinConfig {
+  // Ranges, hold time. Its max_ram_speed_m_per_s is the absolute cap of the glitch rate limit.
+  ValidatorConfig validator;
+  // Ram-position filter (twin/ram_filter.hpp). window_s = 0 (the default) makes the window the
+  // time the ram needs for ram_window_travel_m at the case's ram speed: the relative velocity
+  // noise left, (sigma / travel) sqrt(12 / N), is then the same for a slow and a fast press
+  // sampled at proportional rates. 0.2 s for the 673 K case (2.54 mm/s), 20 ms at 25.4 mm/s.
+  // position_time_constant_s = 0 (the default) is ram_tau_over_window x the window.
+  RamFilterConfig filter{.window_s = 0.0, .position_time_constant_s = 0.0};
+  double ram_window_travel_m = 0.5e-3;  // m
+  double ram_tau_over_window = 1.0;     // 1
+  FieldConfig field;
+  // Glitch rate limit = min(this x the case's max ram speed, validator.max_ram_speed_m_per_s), 1.
+  double glitch_speed_factor = 10.0;
+  // Stroke recognition: "moving" means a filtered speed above this x the case's ram speed, 1.
+  double moving_speed_fraction = 0.1;
+  double status_interval_s = 1.0;  // press time between periodic status messages, s
+  // Kinetic / internal energy of the billet above this: SOLVER_UNSTABLE (not quasi-static), 1.
+  double max_kinetic_to_internal = 0.05;
+  // Solver steps allowed per measurement; the rest waits for the next one (lag_s > 0,
+  // SOLVER_BEHIND). 0 = no limit, 1.
+  std::int64_t max_steps_per_sample = 0;
+};
+
+class TwinCore {
+ public:
+  using Model = solver::PressModel<double, 2>;
+
+  // Builds the axisymmetric press model of `press` (allocates). Throws std::invalid_argument
+  // naming the setting on a bad configuration (a billet that is not axisymmetric, a bad grid).
+  TwinCore(const solver::PressConfig<double>& press, const TwinConfig& config = {});
+
+  // One decoded measurement. Returns true when it was accepted (a prediction is then ready).
+  // Allocation-free. After Stop() it does nothing and returns false.
+  bool Process(const lcmt_press_measurement& m);
+  // A message that did not decode as lcmt_press_measurement (`bytes` long, on `channel`).
+  void ProcessUndecodable(std::int64_t bytes, const char* channel);
+  // Final state STOPPED with `reason` as the last error; the status is ready.
+  void Stop(const char* reason);
+
+  // What the last call filled (each message is a long-lived member, overwritten per call).
+  bool prediction_ready() const { return prediction_ready_; }
+  bool field_ready() const { return field_ready_; }
+  bool status_ready() const { return status_ready_; }
+  const lcmt_twin_prediction& prediction() const { return prediction_; }
+  const lcmt_twin_field& field() const { return field_; }
+  // The status as of the last call (filled on every call, whether or not it is due).
+  const lcmt_twin_status& status() const { return status_; }
+
+  const ValidatorCounts& counts() const { return validator_.counts(); }
+  const Model& model() const { return model_; }
+  const TwinConfig& config() const { return config_; }
+  Phase phase() const { return tracker_.phase(); }
+  const RamEstimate& ram() const { return filter_.last(); }
+  // The filter's settings in use (window and time constant resolved from the model).
+  const RamFilterConfig& ram_filter_config() const { return filter_.config(); }
+
+ private:
+  enum class ErrorKind : std::uint8_t {
+    kNone,
+    kMissing,
+    kDropped,
+    kDropout,
+    kRejected,
+    kTimeReset,
+    kStale,
+    kUntracked,
+    kSolver,
+    kStopped,
+  };
+
+  void BeginCycle();
+  void ReportVerdict(const Verdict& v, const lcmt_press_measurement& m);
+  void ReportRejection(const Verdict& v, const lcmt_press_measurement& m);
+  void Track(const Verdict& v);
+  void StartStroke(const StrokeEvent& event, std::int64_t utime);
+  void Advance(double t_target_s, double die_position_m);
+  void FillPrediction();
+  void MaybeField();
+  void UpdateStatus(bool accepted);
+  std::int8_t DisplayState() const;
+  [[gnu::format(printf, 3, 4)]] void SetError(ErrorKind kind, const char* format, ...);
+  double ModelTime(std::int64_t utime) const;
+
+  TwinConfig config_;
+  Model model_;
+  InputValidator validator_;
+  RamFilter filter_;
+  StrokeTracker tracker_;
+  FieldSampler sampler_;
+
+  lcmt_twin_prediction prediction_{};
+  lcmt_twin_field field_{};
+  lcmt_twin_status status_{};
+  bool prediction_ready_ = false, field_ready_ = false, status_ready_ = false;
+
+  // The stroke's time origin: the model's time at press time t is
+  // (t - anchor_utime_) - anchor_offset_s_, from utime differences only.
+  std::int64_t anchor_utime_ = 0;    // us
+  double anchor_offset_s_ = 0;       // s
+  std::int64_t previous_utime_ = 0;  // previous accepted sample, us
+  bool has_previous_ = false;
+  double die_position_m_ = 0;  // top die stroke commanded to the model so far, m
+  bool model_failed_ = false;  // the solver failed this stroke: no more steps until a reset
+  std::int8_t solver_status_ = lcmt_twin_prediction::SOLVER_OK;
+  double lag_s_ = 0;  // s
+  bool stopped_ = false;
+
+  std::int64_t status_interval_us_ = 0, field_interval_us_ = 0;
+  bool status_clock_ = false, field_clock_ = false;            // periodic clocks started
+  std::int64_t next_status_utime_ = 0, next_field_utime_ = 0;  // us
+  std::int8_t published_state_ = -1;
+  // The kind of the last error and, for rejections, its reason: a status is due when it differs
+  // from the one last published.
+  int error_code_ = 0;
+  int published_error_ = 0;
+  Rejection last_rejection_ = Rejection::kNone;
+  bool untracked_reported_ = false;
+};
+
+}  // namespace forgetwin::twin

@@ -1,0 +1,99 @@
+#include "twin/twin_node.hpp"
+
+#include <stdexcept>
+#include <utility>
+
+namespace forgetwin::twin {
+
+namespace {
+
+// LCM_MAX_CHANNEL_NAME_LENGTH of LCM 1.3.1.
+constexpr std::size_t kMaxChannelLength = 63;
+
+// Messages the subscription may queue while the twin is busy: 10 s at 100 Hz. LCM discards
+// messages beyond it rather than growing.
+constexpr int kQueueCapacity = 1000;
+
+bool IsChannelCharacter(char c) {
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+}
+
+template <typename Message>
+std::vector<std::uint8_t> BufferFor(const Message& message) {
+  return std::vector<std::uint8_t>(static_cast<std::size_t>(message.getEncodedSize()));
+}
+
+}  // namespace
+
+Channels ChannelsWithPrefix(std::string_view prefix) {
+  for (const char c : prefix) {
+    if (!IsChannelCharacter(c)) {
+      throw std::invalid_argument("channel prefix '" + std::string(prefix) +
+                                  "': expected only letters, digits and '_'");
+    }
+  }
+  const std::string p(prefix);
+  Channels c{p + "PRESS_MEASUREMENT", p + "TWIN_PREDICTION", p + "TWIN_FIELD", p + "TWIN_STATUS"};
+  if (c.measurement.size() > kMaxChannelLength) {
+    throw std::invalid_argument("channel prefix '" + p + "' makes the channel " + c.measurement +
+                                " longer than LCM's " + std::to_string(kMaxChannelLength) +
+                                " characters");
+  }
+  return c;
+}
+
+TwinNode::TwinNode(lcm_t* lcm, TwinCore& core, Channels channels)
+    : lcm_(lcm), core_(core), channels_(std::move(channels)) {
+  // Every message is fixed-size: its encoded size is known before any is filled.
+  prediction_buffer_ = BufferFor(core_.prediction());
+  field_buffer_ = BufferFor(core_.field());
+  status_buffer_ = BufferFor(core_.status());
+  subscription_ =
+      lcm_subscribe(lcm_, channels_.measurement.c_str(), &TwinNode::OnMeasurement, this);
+  if (subscription_ == nullptr) {
+    throw std::runtime_error("LCM refused the subscription to " + channels_.measurement);
+  }
+  lcm_subscription_set_queue_capacity(subscription_, kQueueCapacity);
+}
+
+TwinNode::~TwinNode() {
+  if (subscription_ != nullptr) lcm_unsubscribe(lcm_, subscription_);
+}
+
+void TwinNode::OnMeasurement(const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
+  static_cast<TwinNode*>(self)->Handle(*rbuf, channel);
+}
+
+void TwinNode::Handle(const lcm_recv_buf_t& rbuf, const char* channel) {
+  ++messages_;
+  const int size = static_cast<int>(rbuf.data_size);
+  if (incoming_.decode(rbuf.data, 0, size) < 0) {
+    core_.ProcessUndecodable(size, channel);
+  } else {
+    core_.Process(incoming_);
+  }
+  PublishReady();
+}
+
+void TwinNode::PublishReady() {
+  if (core_.prediction_ready())
+    Publish(channels_.prediction, core_.prediction(), prediction_buffer_);
+  if (core_.field_ready()) Publish(channels_.field, core_.field(), field_buffer_);
+  if (core_.status_ready()) Publish(channels_.status, core_.status(), status_buffer_);
+}
+
+void TwinNode::PublishStatus() {
+  Publish(channels_.status, core_.status(), status_buffer_);
+}
+
+template <typename Message>
+void TwinNode::Publish(const std::string& channel, const Message& message,
+                       std::vector<std::uint8_t>& buffer) {
+  const int size = message.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
+  if (size < 0 ||
+      lcm_publish(lcm_, channel.c_str(), buffer.data(), static_cast<unsigned int>(size)) < 0) {
+    ++publish_errors_;
+  }
+}
+
+}  // namespace forgetwin::twin

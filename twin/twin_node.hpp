@@ -1,0 +1,72 @@
+// The twin on the LCM bus (issue 6): a thin adapter around TwinCore. It subscribes to the press
+// measurements with LCM's C API and a raw handler that decodes into a long-lived message, and
+// publishes the core's messages as raw bytes (lcm_publish) encoded into buffers sized once. So a
+// cycle (receive, validate, step, encode, publish) allocates nothing after start-up: LCM's C++
+// typed publish and subscribe would allocate per message, and its std::string channel arguments
+// would allocate for names over 15 characters. The C API takes the channels as const char*.
+#pragma once
+
+#include <lcm/lcm.h>
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "forgetwin/lcmt_press_measurement.hpp"
+#include "twin/twin_core.hpp"
+
+namespace forgetwin::twin {
+
+// Default prefix of the twin's channels; with it the measurement channel is
+// FORGE_PRESS_MEASUREMENT, the default of forge-log-convert.
+inline constexpr std::string_view kDefaultChannelPrefix = "FORGE_";
+
+struct Channels {
+  std::string measurement;  // press measurements in: P + "PRESS_MEASUREMENT"
+  std::string prediction;   // P + "TWIN_PREDICTION"
+  std::string field;        // P + "TWIN_FIELD"
+  std::string status;       // P + "TWIN_STATUS"
+};
+
+// The channels for `prefix`. Throws std::invalid_argument naming the prefix if it holds other
+// than letters, digits and '_' (LCM subscribes by regular expression) or makes a channel longer
+// than LCM's 63 characters.
+Channels ChannelsWithPrefix(std::string_view prefix);
+
+class TwinNode {
+ public:
+  // Subscribes to channels.measurement on `lcm` (not owned; it must outlive the node) and sizes
+  // the publish buffers. `core` must outlive the node. Throws std::runtime_error if LCM refuses
+  // the subscription.
+  TwinNode(lcm_t* lcm, TwinCore& core, Channels channels);
+  ~TwinNode();
+  TwinNode(const TwinNode&) = delete;
+  TwinNode& operator=(const TwinNode&) = delete;
+
+  // Publishes the core's current status now (at start-up, and after TwinCore::Stop()).
+  void PublishStatus();
+
+  const Channels& channels() const { return channels_; }
+  std::int64_t messages() const { return messages_; }              // measurements received, 1
+  std::int64_t publish_errors() const { return publish_errors_; }  // failed lcm_publish calls, 1
+
+ private:
+  static void OnMeasurement(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
+  void Handle(const lcm_recv_buf_t& rbuf, const char* channel);
+  void PublishReady();
+  template <typename Message>
+  void Publish(const std::string& channel, const Message& message,
+               std::vector<std::uint8_t>& buffer);
+
+  lcm_t* lcm_;
+  TwinCore& core_;
+  Channels channels_;
+  lcm_subscription_t* subscription_ = nullptr;
+  lcmt_press_measurement incoming_{};  // decoded into in place: no allocation
+  std::vector<std::uint8_t> prediction_buffer_, field_buffer_, status_buffer_;
+  std::int64_t messages_ = 0;
+  std::int64_t publish_errors_ = 0;
+};
+
+}  // namespace forgetwin::twin
