@@ -33,11 +33,15 @@ endfunction()
 
 # forgetwin_add_benchmark(NAME n SOURCES s... [LIBS l...] [SMOKE_ARGS a...]): a Google Benchmark
 # binary, also run once on a tiny size under the bench-smoke label so that it cannot rot.
+# With FORGETWIN_BENCHMARKS off (the sanitizer build) the target still exists, so that callers
+# may set its properties, but it is not built and has no smoke test.
 function(forgetwin_add_benchmark)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;SMOKE_ARGS" ${ARGN})
   if(NOT FORGETWIN_BENCHMARKS)
+    add_executable(${ARG_NAME} EXCLUDE_FROM_ALL ${ARG_SOURCES})
+    target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} benchmark::benchmark)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;LIBS;SMOKE_ARGS" ${ARGN})
   add_executable(${ARG_NAME} ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_LIBS} benchmark::benchmark)
   add_test(NAME ${ARG_NAME}_smoke COMMAND ${ARG_NAME} ${ARG_SMOKE_ARGS})
