@@ -232,17 +232,26 @@ void TwinCore::Track(const Verdict& v) {
   }
   const RamEstimate e = filter_.Add(s.utime, s.ram_position_m);
   const StrokeEvent event = tracker_.Update(e.die_position_m, e.velocity_m_per_s);
-  if (event.approach_started) {
-    model_.Reset(s.billet_temperature_K);
-    model_failed_ = false;
-    die_position_m_ = 0;
-    untracked_reported_ = false;
-  }
+  if (event.approach_started) ResetModel(s.billet_temperature_K);
   if (event.contact) StartStroke(event, s.utime);
+  DriveModel(event.phase, e.die_position_m);
+  previous_utime_ = s.utime;
+  has_previous_ = true;
+}
+
+// The next billet: the model back to its reference state, at a billet temperature [K].
+void TwinCore::ResetModel(double billet_temperature_K) {
+  model_.Reset(billet_temperature_K);
+  model_failed_ = false;
+  die_position_m_ = 0;
+  untracked_reported_ = false;
+}
+
+// Advances the model to this sample in contact, forming and retraction; sets the solver status.
+void TwinCore::DriveModel(Phase phase, double die_position_m) {
+  const ValidSample& s = validator_.sample();
   solver_status_ = Prediction::SOLVER_OK;
   lag_s_ = 0;
-  const bool in_stroke = event.phase == Phase::kContact || event.phase == Phase::kForming ||
-                         event.phase == Phase::kRetraction;
   if (!tracker_.tracked()) {
     solver_status_ = Prediction::SOLVER_FAILED;
     if (!untracked_reported_) {
@@ -251,22 +260,20 @@ void TwinCore::Track(const Verdict& v) {
                Ll(s.utime), s.ram_position_m);
       untracked_reported_ = true;
     }
-  } else if (model_failed_) {
-    solver_status_ = Prediction::SOLVER_FAILED;
-  } else if (in_stroke) {
-    // The measured die temperatures (the latest valid ones) set the contact conductance's sink.
-    model_.SetDieTemperatures(s.top_die_temperature_K, s.bottom_die_temperature_K);
-    Advance(ModelTime(s.utime), e.die_position_m);
+    return;
   }
-  previous_utime_ = s.utime;
-  has_previous_ = true;
+  if (model_failed_) {
+    solver_status_ = Prediction::SOLVER_FAILED;
+    return;
+  }
+  if (phase != Phase::kContact && phase != Phase::kForming && phase != Phase::kRetraction) return;
+  // The measured die temperatures (the latest valid ones) set the contact conductance's sink.
+  model_.SetDieTemperatures(s.top_die_temperature_K, s.bottom_die_temperature_K);
+  Advance(ModelTime(s.utime), die_position_m);
 }
 
 void TwinCore::StartStroke(const StrokeEvent& event, std::int64_t utime) {
-  model_.Reset(validator_.sample().billet_temperature_K);
-  model_failed_ = false;
-  die_position_m_ = 0;
-  untracked_reported_ = false;
+  ResetModel(validator_.sample().billet_temperature_K);
   if (has_previous_) {
     // The die crossed 0 a fraction f of the way from the previous sample to this one.
     anchor_utime_ = previous_utime_;

@@ -110,7 +110,9 @@ class TwinCore {
   void ReportVerdict(const Verdict& v, const lcmt_press_measurement& m);
   void ReportRejection(const Verdict& v, const lcmt_press_measurement& m);
   void Track(const Verdict& v);
+  void ResetModel(double billet_temperature_K);
   void StartStroke(const StrokeEvent& event, std::int64_t utime);
+  void DriveModel(Phase phase, double die_position_m);
   void Advance(double t_target_s, double die_position_m);
   void FillPrediction();
   void MaybeField();

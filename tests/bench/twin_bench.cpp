@@ -8,10 +8,10 @@
 //   solver  = the same solver steps (a second press model replaying the twin's model's
 //             AdvanceTo / Reset calls), timed alone;
 //   beyond  = cycle - solver: the processing the twin adds to the solver's own steps.
-// Counters (microseconds per measurement): cycle_median_us, cycle_p99_us (wall clock: what the
-// floor sees, preemption by other processes included), cpu_median_us, cpu_p99_us (this thread's
-// CPU time for the same cycle), beyond_median_us, beyond_p99_us (CPU time, cycle - solver), and
-// rtf = press time / summed wall-clock cycle time (> 1: faster than the press).
+// Counters (microseconds per measurement): cycle_median_us, cycle_p99_us, cycle_max_us (wall clock:
+// what the floor sees, preemption by other processes included), cpu_median_us, cpu_p99_us (this
+// thread's CPU time for the same cycle), beyond_median_us, beyond_p99_us (CPU time, cycle -
+// solver), and rtf = press time / summed wall-clock cycle time (> 1: faster than the press).
 #include <lcm/lcm.h>
 #include <time.h>
 
@@ -130,6 +130,7 @@ void BM_TwinCycle(benchmark::State& state) {
   }
   state.counters["cycle_median_us"] = Percentile(cycle, 0.5);
   state.counters["cycle_p99_us"] = Percentile(cycle, 0.99);
+  state.counters["cycle_max_us"] = Percentile(cycle, 1.0);
   state.counters["cpu_median_us"] = Percentile(cpu, 0.5);
   state.counters["cpu_p99_us"] = Percentile(cpu, 0.99);
   state.counters["beyond_median_us"] = Percentile(beyond, 0.5);

@@ -13,6 +13,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <lcm/lcm.h>
 #include <lcm/lcm-cpp.hpp>
 
 #include "forgetwin/lcmt_twin_status.hpp"
@@ -358,23 +359,29 @@ TEST(PressLogFile, PlaysThroughLcmFileProviderWithPressTimeInUtime) {
   const std::filesystem::path log = ScratchFile(".lcmlog");
   WritePressLog(log, samples);
 
-  lcm::LCM bus("file://" + log.string() + "?mode=r&speed=0");
-  ASSERT_TRUE(bus.good());
+  // LCM's C API: the C++ wrapper's typed dispatch trips UBSan's vptr check inside
+  // lcm-cpp-impl.hpp (LCM 1.3.1), and the twin uses the C API too.
+  const std::string url = "file://" + log.string() + "?mode=r&speed=0";
+  lcm_t* bus = lcm_create(url.c_str());
+  ASSERT_NE(bus, nullptr);
   struct Received {
     std::vector<lcmt_press_measurement> messages;
-    void Handle(const lcm::ReceiveBuffer* rbuf, const std::string& /*channel*/) {
+    static void Handle(const lcm_recv_buf_t* rbuf, const char* /*channel*/, void* self) {
       lcmt_press_measurement m{};
-      if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0) messages.push_back(m);
+      if (m.decode(rbuf->data, 0, static_cast<int>(rbuf->data_size)) > 0) {
+        static_cast<Received*>(self)->messages.push_back(m);
+      }
     }
   } received;
-  bus.subscribe(kDefaultPressChannel, &Received::Handle, &received);
-  // One handle() per event, stopping at the last sample: past the end of the log LCM 1.3.1's
-  // C++ dispatch reads a bad subscription pointer (UBSan: misaligned address 0x1 in
-  // lcm-cpp-impl.hpp), so the test never asks for more events than the log holds.
-  for (std::size_t i = 0;
-       i < samples.size() + 10 && received.messages.size() < samples.size() && bus.handle() == 0;
+  lcm_subscription_t* subscription =
+      lcm_subscribe(bus, std::string(kDefaultPressChannel).c_str(), &Received::Handle, &received);
+  // One handle per event, stopping at the last sample (the bound only guards against a hang).
+  for (std::size_t i = 0; i < samples.size() + 10 && received.messages.size() < samples.size() &&
+                          lcm_handle(bus) == 0;
        ++i) {
   }
+  lcm_unsubscribe(bus, subscription);
+  lcm_destroy(bus);
   ASSERT_EQ(received.messages.size(), samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
     ASSERT_EQ(received.messages[i].utime, TimeToUtime(samples[i].time_s)) << "row " << i;
