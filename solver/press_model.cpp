@@ -11,9 +11,9 @@ namespace forgetwin::solver {
 template <typename S, int Dim>
 ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet, DieContact contact) {
   if (billet.particles_across_radius < 2 || billet.particles_across_radius > 200) {
-    throw std::invalid_argument("billet: particles_across_radius = " +
-                                std::to_string(billet.particles_across_radius) +
-                                " is outside the expected range [2, 200]");
+    throw std::invalid_argument(
+        "billet: particles_across_radius = " + std::to_string(billet.particles_across_radius) +
+        " is outside the expected range [2, 200]");
   }
   const S dx = billet.radius / S(billet.particles_across_radius);
   ReferenceParticles<S, Dim> p;
@@ -26,13 +26,15 @@ ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet, DieContact 
     if (billet.model == BilletModel::kAxisymmetric) {
       throw std::invalid_argument("billet: a 3-D press model cannot be axisymmetric");
     }
-    p = MakeCylinder3D<S>(billet.radius, billet.height, dx, billet.model == BilletModel::kQuarter3D);
+    p = MakeCylinder3D<S>(billet.radius, billet.height, dx,
+                          billet.model == BilletModel::kQuarter3D);
     if (billet.model == BilletModel::kLateral3D) {
       if (contact == DieContact::kSymmetryPlane) {
         throw std::invalid_argument("billet: the lateral test needs penalty die contact");
       }
       // Axis along y, the circle in the x-z plane resting on the bottom die z = 0.
-      for (auto& x : p.position) x = Vec<S, 3>(x[0], x[2] - S(0.5) * billet.height, x[1] + billet.radius);
+      for (auto& x : p.position)
+        x = Vec<S, 3>(x[0], x[2] - S(0.5) * billet.height, x[1] + billet.radius);
     }
   }
   if (contact == DieContact::kSymmetryPlane) {
@@ -65,26 +67,27 @@ template <typename S, int Dim>
 PressModel<S, Dim>::PressModel(const PressConfig<S>& config)
     : config_(config),
       particles_(MakeBillet<S, Dim>(config.billet, config.dies.contact)),
-      solver_(particles_, config.material, ScaledSolverConfig(config)) {
+      solver_(particles_, config.material, ScaledSolverConfig(config)),
+      dies_(config.dies, particles_.geometry, particles_.position, particles_.spacing,
+            config.material.youngs_modulus) {
   if (!(config.max_ram_speed > S(0))) {
     throw std::invalid_argument("press: max_ram_speed must be > 0 m/s, got " +
                                 std::to_string(double(config.max_ram_speed)));
   }
   if (!(config.dies.friction_coefficient >= S(0) && config.dies.friction_coefficient <= S(2))) {
-    throw std::invalid_argument("dies: friction_coefficient = " +
-                                std::to_string(double(config.dies.friction_coefficient)) +
-                                " is outside [0, 2]");
+    throw std::invalid_argument(
+        "dies: friction_coefficient = " + std::to_string(double(config.dies.friction_coefficient)) +
+        " is outside [0, 2]");
   }
   dt_ = solver_.StableTimeStep();
   symmetry_factor_ = config.billet.model == BilletModel::kQuarter3D ? S(4) : S(1);
-  // Contact stiffness kappa E A_c / dx with A_c the particle's face on the die: dx^2 in 3-D,
-  // the ring 2 pi r dx in axisymmetry.
-  const S dx = particles_.spacing;
-  contact_stiffness_.resize(particles_.size());
-  for (std::size_t i = 0; i < particles_.size(); ++i) {
-    const S area = Dim == 2 ? S(2) * Pi<S>() * particles_.position[i][0] * dx : dx * dx;
-    contact_stiffness_[i] = config.dies.penalty_factor * config.material.youngs_modulus * area / dx;
-  }
+  // Four times the stiffness of one particle layer under the whole die face: stiffer than the
+  // billet's response to the plane, so the release iteration converges without overshoot.
+  const auto lame = LameFromYoung(config.material.youngs_modulus, config.material.poisson_ratio);
+  const S face = Pi<S>() * config.billet.radius * config.billet.radius / symmetry_factor_;
+  release_stiffness_ = S(4) * lame.p_wave() * face / particles_.spacing;
+  // 2 zeta omega with zeta = 1/2 and omega = 2 pi / (4 H0 / c), the first axial mode.
+  release_damping_ = Pi<S>() * solver_.WaveSpeed() / (S(2) * config.billet.DieGap());
   if (config.thermal.enabled) SetUpHeat();
   Reset(config.initial_temperature);
 }
@@ -95,9 +98,9 @@ template <typename S, int Dim>
 void PressModel<S, Dim>::SetUpHeat() {
   constexpr int z = Dim - 1;
   heat_ = std::make_unique<HeatConduction<S, Dim>>(solver_.model(), config_.thermal.material,
-                                                    config_.thermal.config);
-  const auto faces = FindSurfaceFaces(solver_.model(), Dim == 2 ? SurfaceShape::kBox
-                                                                : SurfaceShape::kCylinder);
+                                                   config_.thermal.config);
+  const auto faces =
+      FindSurfaceFaces(solver_.model(), Dim == 2 ? SurfaceShape::kBox : SurfaceShape::kCylinder);
   const std::size_t n = particles_.size();
   die_face_.assign(n, 0);
   heat_accumulated_.assign(n, S(0));
@@ -154,82 +157,51 @@ void PressModel<S, Dim>::SetDieTemperatures(S top, S bottom) {
 template <typename S, int Dim>
 void PressModel<S, Dim>::Reset(S billet_temperature) {
   std::fill(heat_accumulated_.begin(), heat_accumulated_.end(), S(0));
-  solver_.SetTopPlane(config_.billet.DieGap(), S(0));
+  top_plane_ = config_.billet.DieGap();
+  released_ = false;
+  solver_.SetTopPlane(top_plane_, S(0));
   solver_.ResetToReference(billet_temperature);
   stroke_ = S(0);
   die_velocity_ = S(0);
-  load_top_ = load_bottom_ = contact_radius_ = S(0);
+  loads_ = {};
 }
 
-// Coulomb friction opposing the tangential velocity relative to the die (the dies do not move
-// tangentially), capped so that it at most stops the particle's tangential motion in one step.
-template <typename S, int Dim>
-void PressModel<S, Dim>::AddFriction(std::size_t i, S normal, const State<S, Dim>& state,
-                                     std::vector<Vec<S, Dim>>& forces) const {
-  const S mu = config_.dies.friction_coefficient;
-  if (!(normal > S(0)) || mu == S(0)) return;
-  Vec<S, Dim> vt = state.v[i];
-  vt[Dim - 1] = S(0);
-  const S speed = vt.norm();
-  if (speed == S(0)) return;
-  const S stop = solver_.mass(i) / dt_;  // force that stops v_t in one step, per m/s
-  forces[i] -= std::min(mu * normal / speed, stop) * vt;
-}
-
-// Contact with the two flat dies. Symmetry-plane contact: the image forces give each particle's
-// normal force (already in the internal forces) and friction is added. The image forces spread
-// the die pressure over the first layers of particles, some of them negative; friction acts on
-// the positive ones, scaled so that its capacity is mu times the die load. Penalty contact: a
-// particle touches a die when its face (half a spacing from its centre) crosses the die plane;
-// the normal force is the penetration times its contact stiffness.
+// Contact with the two flat dies (solver/die_contact.hpp). With symmetry-plane dies the image
+// forces are the normal forces (already in the internal forces) and the dies add friction.
 template <typename S, int Dim>
 void PressModel<S, Dim>::AddContactForces(const State<S, Dim>& state,
                                           std::vector<Vec<S, Dim>>& forces) {
-  constexpr int z = Dim - 1;
-  const S half = S(0.5) * particles_.spacing;
-  const S top = config_.billet.DieGap() - stroke_;
-  const bool planes = config_.dies.contact == DieContact::kSymmetryPlane;
-  auto normals = [&](std::size_t i, S& n_top, S& n_bottom) {
-    if (planes) {
-      n_top = solver_.TopPlaneForce(i);
-      n_bottom = solver_.BottomPlaneForce(i);
-      return;
-    }
-    const S pen_top = state.x[i][z] + half - top;
-    const S pen_bottom = half - state.x[i][z];
-    n_top = pen_top > S(0) ? contact_stiffness_[i] * pen_top : S(0);
-    n_bottom = pen_bottom > S(0) ? contact_stiffness_[i] * pen_bottom : S(0);
+  auto mass = [this](std::size_t i) { return solver_.mass(i); };
+  if (config_.dies.contact == DieContact::kPenalty) {
+    loads_ = dies_.AddPenaltyForces(config_.billet.DieGap() - stroke_, dt_, state.x, state.v, mass,
+                                    forces);
+    return;
+  }
+  auto images = [this](std::size_t i, S& n_top, S& n_bottom) {
+    n_top = solver_.TopPlaneForce(i);
+    n_bottom = solver_.BottomPlaneForce(i);
   };
-  S load_top = S(0), load_bottom = S(0), positive_top = S(0), positive_bottom = S(0);
-  S contact_radius = S(0);
-  for (std::size_t i = 0; i < state.x.size(); ++i) {
-    S n_top, n_bottom;
-    normals(i, n_top, n_bottom);
-    load_top += n_top;
-    load_bottom += n_bottom;
-    positive_top += std::max(n_top, S(0));
-    positive_bottom += std::max(n_bottom, S(0));
-    if (!planes) forces[i][z] += n_bottom - n_top;
-    if (n_top > S(0) && state.x[i][z] > top - particles_.spacing) {
-      Vec<S, Dim> radial = state.x[i];
-      radial[z] = S(0);
-      contact_radius = std::max(contact_radius, radial.norm());
+  const S layer = particles_.spacing * top_plane_ / config_.billet.DieGap();
+  loads_ =
+      dies_.AddFrictionOnPlanes(top_plane_, layer, dt_, state.x, state.v, mass, images, forces);
+  if (released_) {
+    // Let go of, the mass-scaled billet would ring in its first mode with the elastic energy
+    // of the forming load (kilonewtons on the bottom die for seconds): a quasi-static model
+    // damps it instead, mass-proportionally at about half the critical damping of that mode.
+    for (std::size_t i = 0; i < forces.size(); ++i) {
+      forces[i] -= (release_damping_ * solver_.mass(i)) * state.v[i];
     }
   }
-  if (config_.dies.friction_coefficient > S(0)) {
-    const S scale_top = positive_top > S(0) ? std::max(load_top, S(0)) / positive_top : S(0);
-    const S scale_bottom =
-        positive_bottom > S(0) ? std::max(load_bottom, S(0)) / positive_bottom : S(0);
-    for (std::size_t i = 0; i < state.x.size(); ++i) {
-      S n_top, n_bottom;
-      normals(i, n_top, n_bottom);
-      AddFriction(i, scale_top * n_top, state, forces);
-      AddFriction(i, scale_bottom * n_bottom, state, forces);
-    }
-  }
-  load_top_ = load_top;
-  load_bottom_ = load_bottom;
-  contact_radius_ = contact_radius;
+}
+
+// A symmetry plane pulls as well as pushes: left at the die face when the ram retracts, it would
+// hold the billet's top in tension. The dies are unilateral instead: the plane goes where the
+// billet puts it, z + load / k per step (k, release_stiffness_, is stiffer than the billet's
+// response, so this relaxes to zero load without overshoot), except that the die face, when
+// lower, pushes it down. In compression the load is positive and the die always wins.
+template <typename S, int Dim>
+S PressModel<S, Dim>::ReleasedTopPlane(S die) const {
+  return std::min(die, top_plane_ + loads_.top / release_stiffness_);
 }
 
 template <typename S, int Dim>
@@ -244,14 +216,20 @@ StepReport PressModel<S, Dim>::AdvanceTo(S t_end, S stroke_end) {
   if (solver_.state().steps == 0) StartInHomogeneousFlow();
   for (std::int64_t s = 1; s <= steps; ++s) {
     stroke_ = stroke0 + (stroke_end - stroke0) * S(s) / S(steps);
-    solver_.SetTopPlane(config_.billet.DieGap() - stroke_, -die_velocity_);
+    const S die = config_.billet.DieGap() - stroke_;
+    const S plane =
+        config_.dies.contact == DieContact::kSymmetryPlane ? ReleasedTopPlane(die) : die;
+    solver_.SetTopPlane(plane, (plane - top_plane_) / dt);
+    top_plane_ = plane;
+    released_ = plane < die;
     report = solver_.Step(dt, [this](const State<S, Dim>& st, std::vector<Vec<S, Dim>>& f) {
       AddContactForces(st, f);
     });
     if (report.status != StepStatus::kOk) return report;
     if (heat_) {
       const auto& q = solver_.state().heat_source;
-      for (std::size_t i = 0; i < q.size(); ++i) heat_accumulated_[i] += q[i] * dt;
+      for (std::size_t i = 0; i < q.size(); ++i)
+        heat_accumulated_[i] += q[i] * dt;
     }
   }
   if (heat_) {
@@ -276,8 +254,8 @@ PressOutputs<S> PressModel<S, Dim>::Outputs() const {
   PressOutputs<S> out;
   out.time = st.time;
   out.stroke = stroke_;
-  out.load_top = load_top_ * symmetry_factor_;
-  out.load_bottom = load_bottom_ * symmetry_factor_;
+  out.load_top = loads_.top * symmetry_factor_;
+  out.load_bottom = loads_.bottom * symmetry_factor_;
   out.kinetic_energy = solver_.KineticEnergy() * symmetry_factor_;
   out.internal_energy = solver_.WorkEnergy() * symmetry_factor_;
   out.plastic_work = solver_.PlasticWork() * symmetry_factor_;
@@ -290,7 +268,7 @@ PressOutputs<S> PressModel<S, Dim>::Outputs() const {
   }
   out.mean_plastic_strain = strain / volume;
   out.mean_temperature = temperature / volume;
-  out.contact_radius = contact_radius_;
+  out.contact_radius = loads_.contact_radius;
   const S H0 = config_.billet.DieGap(), H = H0 - stroke_;
   out.true_strain = std::log(H0 / H);
   const S A0 = Pi<S>() * config_.billet.radius * config_.billet.radius;

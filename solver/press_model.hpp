@@ -1,8 +1,9 @@
 // The press model: a billet between two rigid flat dies (issue 5). The bottom die is fixed at
 // z = 0; the top die follows the ram-position history the caller supplies step by step (the twin
-// feeds measured positions). Contact is a penalty against every particle, so that surfaces that
-// fold onto a die are caught; friction is Coulomb, regularised so that it at most stops the
-// tangential motion in one step. The load is read from the contact forces.
+// feeds measured positions). Contact and friction are solver/die_contact.hpp's: symmetry-plane dies
+// (the default) or a penalty against every particle. The load is read from the contact forces.
+// The dies are unilateral: when the ram retracts, the top die face lets go of the billet (see
+// AdvanceTo).
 //
 // The billet axis is z (the last coordinate): axisymmetric (r, z), or 3-D (x, y, z).
 #pragma once
@@ -11,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "solver/die_contact.hpp"
 #include "solver/thermal.hpp"
 #include "solver/tlsph.hpp"
 
@@ -30,29 +32,13 @@ struct BilletConfig {
   int particles_across_radius = 8;  // dx = R0 / n
 };
 
-enum class DieContact : std::uint8_t {
-  // The flat dies are symmetry planes of the billet (mirror images across each die face, the
-  // top one moving with the ram): exact for full-face contact, and the load is the derivative of
-  // the internal energy with respect to the die position. Friction acts on top of it.
-  kSymmetryPlane,
-  // A penalty against every particle: catches surfaces that fold onto a die (lateral test).
-  kPenalty,
-};
-
-template <typename S>
-struct DieConfig {
-  DieContact contact = DieContact::kSymmetryPlane;
-  S friction_coefficient = S(0);  // Coulomb mu [-]
-  S penalty_factor = S(0.5);      // contact stiffness kappa E A_c / dx [-]
-};
-
 // Heat in the press (issue 4): conduction in the billet (solver/thermal.hpp) with plastic
 // heating, contact conductance to the die faces and convection from the free surface.
 template <typename S>
 struct PressThermal {
   bool enabled = false;
   ThermalMaterial<S> material;
-  ThermalConfig<S> config;  // h_air, T_air and h_die are here
+  ThermalConfig<S> config;               // h_air, T_air and h_die are here
   S top_die_temperature = S(673.15);     // [K]
   S bottom_die_temperature = S(673.15);  // [K]
 };
@@ -74,13 +60,13 @@ struct PressConfig {
 // Outputs of one step (issue 5): all SI.
 template <typename S>
 struct PressOutputs {
-  S time = S(0);               // [s]
-  S stroke = S(0);             // top-die travel since the start [m]
-  S load_top = S(0);           // contact normal force on the top die, compressive positive [N]
-  S load_bottom = S(0);        // the same on the bottom die [N]
-  S kinetic_energy = S(0);     // [J]
-  S internal_energy = S(0);    // stress work [J]
-  S plastic_work = S(0);       // [J]
+  S time = S(0);                 // [s]
+  S stroke = S(0);               // top-die travel since the start [m]
+  S load_top = S(0);             // contact normal force on the top die, compressive positive [N]
+  S load_bottom = S(0);          // the same on the bottom die [N]
+  S kinetic_energy = S(0);       // [J]
+  S internal_energy = S(0);      // stress work [J]
+  S plastic_work = S(0);         // [J]
   S mean_plastic_strain = S(0);  // volume-weighted [-]
   S max_plastic_strain = S(0);   // [-]
   S mean_temperature = S(0);     // volume-weighted [K]
@@ -122,8 +108,7 @@ class PressModel {
 
  private:
   void AddContactForces(const State<S, Dim>& state, std::vector<Vec<S, Dim>>& forces);
-  void AddFriction(std::size_t i, S normal, const State<S, Dim>& state,
-                   std::vector<Vec<S, Dim>>& forces) const;
+  S ReleasedTopPlane(S die) const;
 
   PressConfig<S> config_;
   ReferenceParticles<S, Dim> particles_;
@@ -132,9 +117,14 @@ class PressModel {
   S symmetry_factor_ = S(1);
   S stroke_ = S(0);
   S die_velocity_ = S(0);  // top die, downwards positive [m/s]
-  S load_top_ = S(0), load_bottom_ = S(0);
-  S contact_radius_ = S(0);
-  std::vector<S> contact_stiffness_;  // per particle [N/m]
+  // The top symmetry plane, the billet's top face [m]: the die face while the die pushes, below
+  // it once the die has let go (ReleasedTopPlane).
+  S top_plane_ = S(0);
+  S release_stiffness_ = S(0);  // [N/m], see ReleasedTopPlane
+  S release_damping_ = S(0);    // [1/s], mass-proportional damping once released
+  bool released_ = false;       // the top die has let go of the billet
+  FlatDies<S, Dim> dies_;
+  DieLoads<S> loads_;
   // Heat: the conduction solver, which particle faces touch which die, and the plastic heat
   // accumulated over the current interval [J/m^3 of reference volume].
   std::unique_ptr<HeatConduction<S, Dim>> heat_;

@@ -71,7 +71,6 @@ TEST(PressModel, RejectsAnOutOfRangeFrictionCoefficientNamingIt) {
   }
 }
 
-
 // Frictionless homogeneous upsetting of an elastic-perfectly-plastic cylinder (sigma_y = 50 MPa)
 // between symmetry-plane dies: the load is sigma_y A0 H0 / H. Returns the relative load errors
 // at 10, 30 and 50 % height reduction.
@@ -90,21 +89,24 @@ std::vector<double> UpsettingLoadErrors(PressConfig<double> config) {
 }
 
 TEST(PressModel, FrictionlessUpsettingLoadWithinOnePercentAxisymmetric) {
-  for (double e : UpsettingLoadErrors<2>(PerfectlyPlasticBillet(8))) EXPECT_LT(std::abs(e), 1e-2);
+  for (double e : UpsettingLoadErrors<2>(PerfectlyPlasticBillet(8)))
+    EXPECT_LT(std::abs(e), 1e-2);
 }
 
 TEST(PressModel, FrictionlessUpsettingLoadWithinOnePercentQuarter3D) {
   auto config = PerfectlyPlasticBillet(4);
   config.billet.model = BilletModel::kQuarter3D;
   config.solver.kernel.h_over_dx = 1.05;
-  for (double e : UpsettingLoadErrors<3>(config)) EXPECT_LT(std::abs(e), 1e-2);
+  for (double e : UpsettingLoadErrors<3>(config))
+    EXPECT_LT(std::abs(e), 1e-2);
 }
 
 TEST(PressModelLong, FrictionlessUpsettingLoadWithinOnePercentFull3D) {
   auto config = PerfectlyPlasticBillet(5);
   config.billet.model = BilletModel::kFull3D;
   config.solver.kernel.h_over_dx = 1.05;
-  for (double e : UpsettingLoadErrors<3>(config)) EXPECT_LT(std::abs(e), 1e-2);
+  for (double e : UpsettingLoadErrors<3>(config))
+    EXPECT_LT(std::abs(e), 1e-2);
 }
 
 // The seed's Table 1 Johnson-Cook at 400 C, isothermal, with the test's rising strain rate v/H:
@@ -174,6 +176,70 @@ TEST(PressModelLong, LoadConvergesWithResolutionAxisymmetric) {
   EXPECT_NEAR(loads[2] / loads[3], 1.0, 2e-2);  // the default, 8 across, within 2 % of 12
 }
 
+// Friction mu = 0.1 against Siebel's F = sigma_y A (1 + mu D / (3 H)) at 50 % height reduction,
+// within 5 %, and the barrel it makes: the free surface at mid-height stands out beyond the
+// radius in contact with the die. Hourglass coefficient 0.02: the hourglass stiffness is elastic
+// (alpha E) and in plastic flow resists the genuine non-affine flow that friction makes near the
+// dies; at the default 0.1 the load is 5.1 % above Siebel at 8 across (3.7 % at 0.02), while the
+// frictionless load is the same at both to 0.01 %. Figures at 10/30/50 %: see the closing note.
+template <int Dim>
+void ExpectSiebelLoadAndBarrel(PressConfig<double> config) {
+  config.dies.friction_coefficient = 0.1;
+  config.solver.hourglass_coefficient = 0.02;
+  PressModel<double, Dim> press(config);
+  ASSERT_EQ(press.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight).status, StepStatus::kOk);
+  const double R0 = config.billet.radius, H = 0.5 * kHeight;
+  const double D = 2 * R0 * std::sqrt(kHeight / H);  // diameter of the uniform cylinder
+  const double siebel = 50e6 * M_PI * D * D / 4 * (1 + 0.1 * D / (3 * H));
+  const auto out = press.Outputs();
+  std::printf("mu 0.1 at 50 %%: load %.3f kN, Siebel %.3f kN (%+.2f %%)\n", out.load_top / 1e3,
+              siebel / 1e3, 100 * (out.load_top / siebel - 1));
+  EXPECT_NEAR(out.load_top / siebel, 1.0, 5e-2);
+  double mid_radius = 0;  // the bulge: the largest radius in the middle layers
+  const auto& x = press.solver().state().x;
+  for (const auto& xi : x) {
+    Eigen::Matrix<double, Dim, 1> radial = xi;
+    radial[Dim - 1] = 0;
+    if (std::abs(xi[Dim - 1] - H / 2) < press.particles().spacing) {
+      mid_radius = std::max(mid_radius, radial.norm());
+    }
+  }
+  EXPECT_GT(mid_radius, 1.05 * out.contact_radius) << "no barrel: mid-height radius " << mid_radius
+                                                   << " m, contact radius " << out.contact_radius;
+}
+
+TEST(PressModel, FrictionFollowsSiebelAndBarrelsAxisymmetric) {
+  ExpectSiebelLoadAndBarrel<2>(PerfectlyPlasticBillet(8));
+}
+
+TEST(PressModel, FrictionFollowsSiebelAndBarrelsQuarter3D) {
+  auto config = PerfectlyPlasticBillet(4);
+  config.billet.model = BilletModel::kQuarter3D;
+  config.solver.kernel.h_over_dx = 1.05;
+  ExpectSiebelLoadAndBarrel<3>(config);
+}
+
+// The dies are unilateral: a ram that retracts lets go of the billet, the load falls to zero and
+// never turns into tension, and the plastic strain stays as formed.
+TEST(PressModel, RetractingDieLetsGoOfTheBillet) {
+  PressModel<double, 2> press(SeedAxialTest(4));
+  ASSERT_EQ(press.AdvanceTo(3.0, 3.0 * kRamSpeed).status, StepStatus::kOk);
+  const double peak = press.Outputs().load_top;
+  const double strain = press.Outputs().mean_plastic_strain;
+  double lowest = peak;
+  for (int k = 1; k <= 40; ++k) {  // 1 mm up at 2.5 mm/s, 10 ms samples
+    ASSERT_EQ(press.AdvanceTo(3.0 + 0.01 * k, 3.0 * kRamSpeed - 2.5e-5 * k).status,
+              StepStatus::kOk);
+    lowest = std::min(lowest, press.Outputs().load_top);
+  }
+  const auto out = press.Outputs();
+  std::printf("retraction: peak %.3f kN, lowest %.4f kN, final top %.5f kN, bottom %.5f kN\n",
+              peak / 1e3, lowest / 1e3, out.load_top / 1e3, out.load_bottom / 1e3);
+  EXPECT_GT(lowest, -1e-2 * peak);
+  EXPECT_LT(std::abs(out.load_top), 1e-3 * peak);
+  EXPECT_LT(std::abs(out.load_bottom), 1e-2 * peak);
+  EXPECT_NEAR(out.mean_plastic_strain / strain, 1.0, 1e-2);
+}
 
 // Heat in the press (issue 4): plastic heating, die chill, CVODE without allocation.
 PressConfig<double> HotAxialTest(int n) {
@@ -191,7 +257,8 @@ TEST(PressModelHeat, InsulatedBilletWarmsByTheTaylorQuinneyShareOfPlasticWork) {
   ASSERT_EQ(press.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight).status, StepStatus::kOk);
   const auto out = press.Outputs();
   double volume = 0;
-  for (double v : press.solver().model().volume) volume += v;
+  for (double v : press.solver().model().volume)
+    volume += v;
   const double heat = 2810.0 * 960.0 * volume * (out.mean_temperature - T0);
   std::printf("plastic work %.2f J, heat %.2f J, mean rise %.3f K\n", out.plastic_work, heat,
               out.mean_temperature - T0);
