@@ -16,7 +16,7 @@ namespace forgetwin::solver {
 template <typename S, int Dim>
 struct ReferenceParticles {
   Geometry geometry = Dim == 3 ? Geometry::kThreeD : Geometry::kPlaneStrain;
-  S spacing = S(0);                  // lattice spacing dx [m]
+  S spacing = S(0);                   // lattice spacing dx [m]
   std::vector<Vec<S, Dim>> position;  // X [m]; (r, z) in the axisymmetric half plane
   // Weight of a particle in SPH sums over the (r, z) or (x, y) plane, or in space: the cell area
   // [m^2] in 2-D, the cell volume [m^3] in 3-D.
@@ -52,9 +52,9 @@ int CellsAcross(S length, S dx, const char* what) {
   const S cells = length / dx;
   const S rounded = std::round(cells);
   if (!(dx > S(0)) || rounded < S(1) || std::abs(cells - rounded) > S(1e-4) * rounded) {
-    throw std::invalid_argument(std::string(what) + " = " + std::to_string(double(length)) +
-                                " m is not a whole number of lattice spacings dx = " +
-                                std::to_string(double(dx)) + " m");
+    throw std::invalid_argument(
+        std::string(what) + " = " + std::to_string(double(length)) +
+        " m is not a whole number of lattice spacings dx = " + std::to_string(double(dx)) + " m");
   }
   return static_cast<int>(rounded);
 }
@@ -64,19 +64,22 @@ int CellsAcross(S length, S dx, const char* what) {
 template <typename S, int Dim>
 ReferenceParticles<S, Dim> MakeBox(Geometry geometry, const Vec<S, Dim>& lo, const Vec<S, Dim>& hi,
                                    S dx) {
-  if (DimensionOf(geometry) != Dim) throw std::invalid_argument("MakeBox: geometry/dimension mismatch");
+  if (DimensionOf(geometry) != Dim)
+    throw std::invalid_argument("MakeBox: geometry/dimension mismatch");
   ReferenceParticles<S, Dim> p;
   p.geometry = geometry;
   p.spacing = dx;
   std::array<int, 3> n{1, 1, 1};
-  for (int a = 0; a < Dim; ++a) n[a] = CellsAcross<S>(hi[a] - lo[a], dx, "box edge");
+  for (int a = 0; a < Dim; ++a)
+    n[a] = CellsAcross<S>(hi[a] - lo[a], dx, "box edge");
   const S cell = Dim == 2 ? dx * dx : dx * dx * dx;
   for (int k = 0; k < n[2]; ++k) {
     for (int j = 0; j < n[1]; ++j) {
       for (int i = 0; i < n[0]; ++i) {
         const std::array<int, 3> idx{i, j, k};
         Vec<S, Dim> x;
-        for (int a = 0; a < Dim; ++a) x[a] = lo[a] + (S(idx[a]) + S(0.5)) * dx;
+        for (int a = 0; a < Dim; ++a)
+          x[a] = lo[a] + (S(idx[a]) + S(0.5)) * dx;
         p.Add(x, cell);
       }
     }
@@ -110,12 +113,47 @@ ReferenceParticles<S, 3> MakeCylinder3D(S radius, S height, S dx, bool quarter =
   // resolution: scale the cells so that the body has the cylinder's volume (and so its mass and,
   // under a uniform stress, its load).
   S lattice_volume = S(0);
-  for (S v : p.volume) lattice_volume += v;
+  for (S v : p.volume)
+    lattice_volume += v;
   const S exact = Pi<S>() * radius * radius * height / (quarter ? S(4) : S(1));
   for (std::size_t i = 0; i < p.size(); ++i) {
     p.measure[i] *= exact / lattice_volume;
     p.volume[i] *= exact / lattice_volume;
   }
+  return p;
+}
+
+// A 3-D cylinder (axis along z, base at z = z0) on a hexagonal-prism lattice: in each of `layers`
+// equal layers along the axis, the points of a triangular lattice of spacing a (rows a sqrt(3)/2
+// apart, one point on the axis) inside the circle. It makes particle counts that a cubic lattice
+// cannot: a = 1.49 mm and 21 layers give the seed's 5313 particles of its lateral test (253 per
+// layer), which no cubic lattice of the 25.4 mm cylinder gives (the nearest are 5244 and 4608).
+// The spacing reported is the mean (V / N)^(1/3); the volumes are equal and sum to the cylinder.
+template <typename S>
+ReferenceParticles<S, 3> MakeHexagonalCylinder3D(S radius, S height, S a, int layers, S z0 = S(0)) {
+  if (!(a > S(0) && a < radius) || layers < 2) {
+    throw std::invalid_argument("hexagonal cylinder: spacing " + std::to_string(double(a)) +
+                                " m and " + std::to_string(layers) +
+                                " layers; expected 0 < spacing < radius and at least 2 layers");
+  }
+  ReferenceParticles<S, 3> p;
+  p.geometry = Geometry::kThreeD;
+  const S row = a * std::sqrt(S(3)) / S(2);
+  const S dz = height / S(layers);
+  const int nj = static_cast<int>(radius / row) + 1, ni = static_cast<int>(radius / a) + 2;
+  for (int k = 0; k < layers; ++k) {
+    for (int j = -nj; j <= nj; ++j) {
+      const S shift = (j % 2 != 0) ? S(0.5) : S(0);
+      for (int i = -ni; i <= ni; ++i) {
+        const Vec<S, 3> x((S(i) + shift) * a, S(j) * row, z0 + (S(k) + S(0.5)) * dz);
+        if (x[0] * x[0] + x[1] * x[1] < radius * radius) p.Add(x, S(0));
+      }
+    }
+  }
+  const S cell = Pi<S>() * radius * radius * height / S(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p.measure[i] = p.volume[i] = cell;
+  p.spacing = std::cbrt(cell);
   return p;
 }
 

@@ -26,8 +26,14 @@ ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet, DieContact 
     if (billet.model == BilletModel::kAxisymmetric) {
       throw std::invalid_argument("billet: a 3-D press model cannot be axisymmetric");
     }
-    p = MakeCylinder3D<S>(billet.radius, billet.height, dx,
-                          billet.model == BilletModel::kQuarter3D);
+    const bool quarter = billet.model == BilletModel::kQuarter3D;
+    if (billet.hexagonal_spacing > S(0) && quarter) {
+      throw std::invalid_argument("billet: the hexagonal lattice has no quarter model");
+    }
+    p = billet.hexagonal_spacing > S(0)
+            ? MakeHexagonalCylinder3D<S>(billet.radius, billet.height, billet.hexagonal_spacing,
+                                         billet.layers)
+            : MakeCylinder3D<S>(billet.radius, billet.height, dx, quarter);
     if (billet.model == BilletModel::kLateral3D) {
       if (contact == DieContact::kSymmetryPlane) {
         throw std::invalid_argument("billet: the lateral test needs penalty die contact");

@@ -29,7 +29,11 @@ struct BilletConfig {
   S height = S(25.4e-3);  // H0 [m]; the cylinder's length for kLateral3D
   // The initial die gap [m]: the height, or the diameter for the lateral test.
   S DieGap() const { return model == BilletModel::kLateral3D ? S(2) * radius : height; }
-  int particles_across_radius = 8;  // dx = R0 / n
+  int particles_across_radius = 8;  // dx = R0 / n (cubic lattice)
+  // The hexagonal-prism lattice (MakeHexagonalCylinder3D; 3-D full or lateral) instead when > 0:
+  // in-plane spacing [m] and the number of layers along the axis.
+  S hexagonal_spacing = S(0);
+  int layers = 0;
 };
 
 // Heat in the press (issue 4): conduction in the billet (solver/thermal.hpp) with plastic

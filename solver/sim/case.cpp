@@ -184,7 +184,37 @@ solver::BilletModel BilletModelOf(const std::string& name) {
   return solver::BilletModel::kAxisymmetric;
 }
 
-// [billet]; the lattice spacing R0 / n must divide the height, as the particle builder requires.
+// The cubic lattice: its spacing R0 / n must divide the height, as the particle builder requires.
+void ReadCubicLattice(const Section& s, solver::BilletConfig<double>& b) {
+  b.particles_across_radius = s.Integer("particles_across_radius", 2, 200);
+  const double cells = b.height / (b.radius / b.particles_across_radius);
+  if (std::abs(cells - std::round(cells)) > 1.0e-4 * std::round(cells) || cells < 0.5) {
+    s.Bad(*s.Node("height_mm"), "height_mm",
+          "a whole number of lattice spacings radius_mm / particles_across_radius = " +
+              std::to_string(b.radius / kMetresPerMm / b.particles_across_radius) + " mm");
+  }
+}
+
+// The hexagonal-prism lattice (solver/particles.hpp, MakeHexagonalCylinder3D): a full cylinder.
+void ReadHexagonalLattice(const Section& s, solver::BilletConfig<double>& b) {
+  if (b.model != solver::BilletModel::kFull3D && b.model != solver::BilletModel::kLateral3D) {
+    s.Bad(*s.Node("lattice"), "lattice", "\"cubic\" unless model is \"full-3d\" or \"lateral-3d\"");
+  }
+  if (const toml::node* n = s.Node("particles_across_radius")) {
+    s.Bad(*n, "particles_across_radius",
+          "no particles_across_radius with lattice = \"hexagonal\" (it takes "
+          "hexagonal_spacing_mm and layers)");
+  }
+  const double radius_mm = b.radius / kMetresPerMm;
+  b.hexagonal_spacing =
+      s.Number(
+          "hexagonal_spacing_mm", [&](double v) { return v > 0.0 && v < radius_mm; },
+          "an in-plane spacing in (0, radius_mm) [mm]") *
+      kMetresPerMm;
+  b.layers = s.Integer("layers", 2, 400);
+}
+
+// [billet]
 void ReadBillet(const Section& s, solver::PressConfig<double>& press) {
   auto& b = press.billet;
   const auto model = s.Choice("model", {"axisymmetric", "full-3d", "quarter-3d", "lateral-3d"});
@@ -193,13 +223,16 @@ void ReadBillet(const Section& s, solver::PressConfig<double>& press) {
   }
   b.model = BilletModelOf(*model);
   b.radius = s.Number("radius_mm", Positive, "a radius > 0 in mm") * kMetresPerMm;
-  b.particles_across_radius = s.Integer("particles_across_radius", 2, 200);
   b.height = s.Number("height_mm", Positive, "a height > 0 in mm") * kMetresPerMm;
-  const double cells = b.height / (b.radius / b.particles_across_radius);
-  if (std::abs(cells - std::round(cells)) > 1.0e-4 * std::round(cells) || cells < 0.5) {
-    s.Bad(*s.Node("height_mm"), "height_mm",
-          "a whole number of lattice spacings radius_mm / particles_across_radius = " +
-              std::to_string(b.radius / kMetresPerMm / b.particles_across_radius) + " mm");
+  if (s.Choice("lattice", {"cubic", "hexagonal"}).value_or("cubic") == "hexagonal") {
+    ReadHexagonalLattice(s, b);
+  } else {
+    for (std::string_view key : {"hexagonal_spacing_mm", "layers"}) {
+      if (const toml::node* n = s.Node(key)) {
+        s.Bad(*n, key, "no " + std::string(key) + " unless lattice = \"hexagonal\"");
+      }
+    }
+    ReadCubicLattice(s, b);
   }
   press.initial_temperature =
       s.Number(
@@ -341,7 +374,8 @@ void ReadThermal(const Section& s, solver::PressConfig<double>& press) {
           .value_or(press.material.taylor_quinney);
   auto celsius = [&](std::string_view key, double fallback_K) {
     const auto c = s.OptionalNumber(
-        key, [](double v) { return v > -273.15 && v <= 1500.0; }, "a temperature in (-273.15, 1500] C");
+        key, [](double v) { return v > -273.15 && v <= 1500.0; },
+        "a temperature in (-273.15, 1500] C");
     return c ? *c + 273.15 : fallback_K;
   };
   t.top_die_temperature = celsius("top_die_temperature_C", press.initial_temperature);
@@ -424,8 +458,8 @@ Case ParseCase(std::string_view text, const std::string& source_name,
   c.source = source_name;
   c.name = std::filesystem::path(source_name).stem().string();
   ReadBillet(Section(*TableOf(root, "billet", true, file), "billet", file,
-                     {"model", "radius_mm", "height_mm", "particles_across_radius",
-                      "initial_temperature_C"}),
+                     {"model", "radius_mm", "height_mm", "particles_across_radius", "lattice",
+                      "hexagonal_spacing_mm", "layers", "initial_temperature_C"}),
              c.press);
   if (const toml::table* t = TableOf(root, "dies", false, file)) {
     ReadDies(Section(*t, "dies", file, {"contact", "friction_coefficient", "penalty_factor"}),
@@ -443,12 +477,12 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                c.press);
   }
   if (const toml::table* t = TableOf(root, "thermal", false, file)) {
-    ReadThermal(Section(*t, "thermal", file,
-                        {"conductivity_W_per_m_K", "specific_heat_J_per_kg_K", "taylor_quinney",
-                         "top_die_temperature_C", "bottom_die_temperature_C",
-                         "ambient_temperature_C", "die_heat_transfer_W_per_m2_K",
-                         "air_heat_transfer_W_per_m2_K"}),
-                c.press);
+    ReadThermal(
+        Section(*t, "thermal", file,
+                {"conductivity_W_per_m_K", "specific_heat_J_per_kg_K", "taylor_quinney",
+                 "top_die_temperature_C", "bottom_die_temperature_C", "ambient_temperature_C",
+                 "die_heat_transfer_W_per_m2_K", "air_heat_transfer_W_per_m2_K"}),
+        c.press);
   }
   ReadRun(Section(*TableOf(root, "run", true, file), "run", file,
                   {"ram_speed_mm_per_s", "end_reduction_percent", "end_stroke_mm",

@@ -3,10 +3,13 @@
 // Case struct holds SI values. Keys and what they mean (all tables required unless "optional"):
 //
 //   [billet]
-//   model = "axisymmetric" | "full-3d" | "quarter-3d"
+//   model = "axisymmetric" | "full-3d" | "quarter-3d" | "lateral-3d"
 //   radius_mm = 12.7                 # R0 > 0 [mm]
 //   height_mm = 25.4                 # H0 > 0 [mm], a whole number of spacings R0 / n
-//   particles_across_radius = 8      # n, integer in [1, 400]
+//   particles_across_radius = 8      # n, integer in [2, 200] (cubic lattice)
+//   lattice = "cubic"                # optional; or "hexagonal" (full-3d and lateral-3d), then
+//   hexagonal_spacing_mm = 1.49      #   instead of n: in-plane spacing (0, R0) [mm]
+//   layers = 21                      #   and layers along the axis, integer in [2, 400]
 //   initial_temperature_C = 400.0    # uniform billet temperature [C]
 //
 //   [dies]                           # optional

@@ -24,14 +24,16 @@ template <int Dim>
 Mat<double, Dim> DeformationAt(const ReferenceModel<double, Dim>& m, std::size_t i,
                                const Mat<double, Dim>& a) {
   Mat<double, Dim> f = Mat<double, Dim>::Zero();
-  for (auto p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) f += (a * m.pair_dX[p]) * m.pair_g[p].transpose();
+  for (auto p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p)
+    f += (a * m.pair_dX[p]) * m.pair_g[p].transpose();
   return f;
 }
 
 TEST(ReferenceModel, PatchTestGivesExactAffineGradientEverywhere3D) {
   const auto particles = MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(),
                                             Vec<double, 3>(6e-3, 4e-3, 5e-3), 1e-3);
-  const auto m = BuildReferenceModel(particles, KernelConfig<double>{KernelType::kWendlandC2, 1.05});
+  const auto m =
+      BuildReferenceModel(particles, KernelConfig<double>{KernelType::kWendlandC2, 1.05});
   const auto a = AffineMap<3>();
   for (std::size_t i = 0; i < m.size(); ++i) {
     // Corner, edge, face and interior particles alike: 1e-12 in double.
@@ -39,10 +41,28 @@ TEST(ReferenceModel, PatchTestGivesExactAffineGradientEverywhere3D) {
   }
 }
 
+// The hexagonal-prism lattice of the seed's lateral test: 21 layers of 253, the cylinder's
+// volume, and the patch test still exact on this anisotropic arrangement.
+TEST(ReferenceModel, HexagonalCylinderHasTheSeedsParticleCountAndPassesThePatchTest) {
+  const auto particles = MakeHexagonalCylinder3D<double>(12.7e-3, 25.4e-3, 1.49e-3, 21);
+  EXPECT_EQ(particles.size(), 5313u);
+  double volume = 0;
+  for (double v : particles.volume)
+    volume += v;
+  EXPECT_NEAR(volume / (M_PI * 12.7e-3 * 12.7e-3 * 25.4e-3), 1.0, 1e-12);
+  const auto m =
+      BuildReferenceModel(particles, KernelConfig<double>{KernelType::kWendlandC2, 1.05});
+  const auto a = AffineMap<3>();
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    ASSERT_LT((DeformationAt(m, i, a) - a).cwiseAbs().maxCoeff(), 1e-11) << "particle " << i;
+  }
+}
+
 TEST(ReferenceModel, PatchTestGivesExactAffineGradientEverywhere2DCubicSpline) {
   const auto particles = MakeBox<double, 2>(Geometry::kPlaneStrain, Vec<double, 2>::Zero(),
                                             Vec<double, 2>(7e-3, 4e-3), 1e-3);
-  const auto m = BuildReferenceModel(particles, KernelConfig<double>{KernelType::kCubicBSpline, 1.3});
+  const auto m =
+      BuildReferenceModel(particles, KernelConfig<double>{KernelType::kCubicBSpline, 1.3});
   const auto a = AffineMap<2>();
   for (std::size_t i = 0; i < m.size(); ++i) {
     ASSERT_LT((DeformationAt(m, i, a) - a).cwiseAbs().maxCoeff(), 1e-12) << "particle " << i;
@@ -126,7 +146,8 @@ TEST(Kernel, DerivativeMatchesCentralDifference) {
   for (auto type : {KernelType::kWendlandC2, KernelType::kCubicBSpline}) {
     for (double r : {0.3, 0.9, 1.1, 1.7}) {
       const double e = 1e-6;
-      const double fd = (KernelW<double, 3>(type, r + e, 1.0) - KernelW<double, 3>(type, r - e, 1.0)) / (2 * e);
+      const double fd =
+          (KernelW<double, 3>(type, r + e, 1.0) - KernelW<double, 3>(type, r - e, 1.0)) / (2 * e);
       EXPECT_NEAR((KernelDwDr<double, 3>(type, r, 1.0)), fd, 1e-7);
     }
   }

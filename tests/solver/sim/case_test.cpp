@@ -149,6 +149,24 @@ TEST(ReadCase, HeightThatIsNotAWholeNumberOfSpacingsIsRejected) {
       << message;
 }
 
+TEST(ReadCase, HexagonalLatticeKeysGoOnlyWithAFullCylinderAndWithoutTheCubicSpacing) {
+  const std::string hexagonal =
+      "lattice = \"hexagonal\"\nhexagonal_spacing_mm = 1.49\nlayers = 21\n";
+  const std::string cubic_line = "particles_across_radius = 3\n";
+  EXPECT_EQ(ErrorOf(Replace(kGood, cubic_line, hexagonal)),
+            "case.toml:5:11: billet.lattice = \"hexagonal\"; expected \"cubic\" unless model is "
+            "\"full-3d\" or \"lateral-3d\"");
+  const std::string full = Replace(kGood, "\"axisymmetric\"", "\"full-3d\"");
+  EXPECT_EQ(ErrorOf(Replace(full, cubic_line, hexagonal)), "");
+  EXPECT_NE(ErrorOf(Replace(full, cubic_line, cubic_line + hexagonal))
+                .find("billet.particles_across_radius = 3; expected no particles_across_radius "
+                      "with lattice = \"hexagonal\""),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Replace(full, cubic_line, cubic_line + "layers = 21\n"))
+                .find("billet.layers = 21; expected no layers unless lattice = \"hexagonal\""),
+            std::string::npos);
+}
+
 TEST(ReadCase, EndOfRunNeedsExactlyOneOfReductionAndStroke) {
   EXPECT_NE(ErrorOf(kGood + "end_stroke_mm = 2.0\n")
                 .find("case.toml:15:17: run.end_stroke_mm = 2.0; expected either "

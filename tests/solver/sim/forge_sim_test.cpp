@@ -148,5 +148,31 @@ TEST(ForgeSim, MissingCaseArgumentExitsTwoAndHelpExitsZero) {
   EXPECT_NE(Read(dir / "stdout.txt").find("history.csv"), std::string::npos);
 }
 
+// The seed's lateral compression (Section 6.2) from its case file: 5313 particles, 30 mm/s, to
+// 50 % diameter reduction, without numerical fracture (the largest ratio of current to initial
+// nearest-neighbour distance stays below 1.5; it was 1.15) and quasi-static (kinetic energy
+// below 1 % of the internal energy at the end), the load-stroke curve in history.csv. About a
+// minute in release: label long (README, "Long runs").
+TEST(ForgeSimLong, SeedLateralCaseHasNoNumericalFracture) {
+  const fs::path dir = TempDir();
+  const std::string lateral =
+      std::string(FORGETWIN_SOURCE_DIR) + "/cases/lateral-30mm_s-table1.toml";
+  ASSERT_EQ(RunForgeSim(lateral + " --out " + (dir / "out").string(), dir), 0)
+      << Read(dir / "stderr.txt");
+  const std::string out = Read(dir / "stdout.txt");
+  EXPECT_NE(out.find("5313 particles"), std::string::npos) << out;
+  const auto ratio_at = out.find("nearest-neighbour distance: ");
+  ASSERT_NE(ratio_at, std::string::npos) << out;
+  const double ratio = std::stod(out.substr(ratio_at + 28));
+  std::printf("lateral: largest nearest-neighbour ratio %.3f\n", ratio);
+  EXPECT_LT(ratio, 1.5);
+  std::string header;
+  const auto rows = Rows(Read(dir / "out" / "history.csv"), header);
+  ASSERT_GT(rows.size(), 10u);
+  EXPECT_EQ(header.rfind("time_s,stroke_mm,load_kN", 0), 0u) << header;
+  EXPECT_NEAR(rows.back()[1], 12.7, 1e-9);  // stroke [mm]
+  EXPECT_LT(rows.back()[6], 1e-2 * rows.back()[7]) << "kinetic_J against internal_J";
+}
+
 }  // namespace
 }  // namespace forgetwin::sim
