@@ -5,3 +5,8 @@ forgetwin_add_benchmark(NAME bench_solver SOURCES solver_bench.cpp LIBS ft_solve
 # One HeatConduction::Advance() on the explicit and the CVODE path, axisymmetric and 3-D billet.
 forgetwin_add_benchmark(NAME bench_thermal SOURCES thermal_bench.cpp LIBS ft_solver
   SMOKE_ARGS --benchmark_filter=/2 --benchmark_min_time=0.001)
+
+# Real-time factor of the press model on the twin's default case: axisymmetric and full 3-D.
+forgetwin_add_benchmark(NAME bench_press SOURCES press_bench.cpp LIBS ft_case
+  SMOKE_ARGS --benchmark_filter=Axisymmetric --benchmark_min_time=0.001)
+target_compile_definitions(bench_press PRIVATE FORGETWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
