@@ -119,18 +119,38 @@ TEST(TwinCore, FaultyLogPredictsTheCleanLogsLoads) {
   const auto clean = MakeCore();
   const auto faulty = MakeCore();
   std::vector<P> reference(700);
+  double peak = 0;
   for (const P& p : Predictions(*clean, test::ReadLog(test::kNominalLog))) {
     reference[static_cast<std::size_t>(p.utime / 10'000)] = p;
+    peak = std::max(peak, p.predicted_load_N);
   }
   double worst = 0;
   for (const P& p : Predictions(*faulty, test::ReadLog(test::kFaultyLog))) {
     EXPECT_NE(p.solver_status, P::SOLVER_FAILED) << p.utime;
     const P& r = reference[static_cast<std::size_t>(p.utime / 10'000)];
-    if (r.stroke_m < 1.5e-3 || r.stroke_m > 12.5e-3) continue;
+    // Forming only: after the ram reverses, the die lets go and the load is about zero.
+    if (r.stroke_m < 1.5e-3 || r.predicted_load_N < 0.05 * peak) continue;
     worst = std::max(worst, std::abs(p.predicted_load_N / r.predicted_load_N - 1.0));
   }
   EXPECT_LT(worst, 0.02);
   RecordProperty("worst_relative_load_difference", std::to_string(worst));
+}
+
+// When the ram reverses, the top die lets go of the billet (solver/press_model.hpp): the
+// predicted load falls to about zero within 0.2 s and does not turn into tension: one 10 ms
+// sample of the release transient dips to -0.89 kN (1.2 % of the 75 kN peak), then it settles;
+// the bilateral die it replaces held -68 kN.
+TEST(TwinCore, RetractionLetsThePredictedLoadFallToZeroNotIntoTension) {
+  const auto core = MakeCore();
+  double peak = 0, lowest = 0, last = 0;
+  std::int64_t peak_utime = 0;
+  for (const P& p : Predictions(*core, test::ReadLog(test::kNominalLog))) {
+    if (p.predicted_load_N > peak) peak = p.predicted_load_N, peak_utime = p.utime;
+    lowest = std::min(lowest, p.predicted_load_N);
+    if (p.utime > peak_utime + 200'000) last = std::max(last, std::abs(p.predicted_load_N));
+  }
+  EXPECT_GT(lowest, -2e-2 * peak);
+  EXPECT_LT(last, 1e-3 * peak);
 }
 
 TEST(TwinCore, RejectedSampleDoesNotTouchTheModel) {
