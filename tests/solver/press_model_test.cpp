@@ -162,6 +162,19 @@ TEST(PressModel, AxisymmetricAndQuarter3DAgreeWithinTwoPercentAtHalfHeight) {
   EXPECT_NEAR(quarter.Outputs().load_top / axi.Outputs().load_top, 1.0, 2e-2);
 }
 
+TEST(PressModelLong, AxisymmetricAndFull3DAgreeWithinTwoPercentAtHalfHeight) {
+  PressModel<double, 2> axi(SeedAxialTest(5));
+  axi.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight);
+  auto config = SeedAxialTest(5);
+  config.billet.model = BilletModel::kFull3D;
+  config.solver.kernel.h_over_dx = 1.05;
+  PressModel<double, 3> full(config);
+  full.AdvanceTo(0.5 * kHeight / kRamSpeed, 0.5 * kHeight);
+  std::printf("load at 50 %%: axisymmetric %.4f kN, full 3-D %.4f kN\n",
+              axi.Outputs().load_top / 1e3, full.Outputs().load_top / 1e3);
+  EXPECT_NEAR(full.Outputs().load_top / axi.Outputs().load_top, 1.0, 2e-2);
+}
+
 TEST(PressModelLong, LoadConvergesWithResolutionAxisymmetric) {
   // 4, 6, 8 and 12 particles across the radius: the load at 50 % converges; the coarsest within
   // 2 % of the finest is the twin's default resolution.
