@@ -15,10 +15,12 @@
 // of the clamped function, i.e. zero on the clamped side.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <variant>
+#include <vector>
 
 namespace forgetwin::solver {
 
@@ -284,9 +286,117 @@ S FlowStress(const ZenerHollomonParams<S>& p, S plastic_strain, S plastic_rate, 
 }
 
 // ---------------------------------------------------------------------------------------------
-// One flow law of the three, chosen in the case file; dispatched by std::visit (no virtual call).
+// Tabulated flow stress, the way DEFORM, FORGE and QForm take measured flow-stress data: a table
+// of sigma at the nodes of a rectangular (temperature x strain rate x strain) grid, interpolated
+//   - piecewise-linearly in the strain,
+//   - linearly in ln(rate) between the tabulated rates (power-law-like rate sensitivity, and the
+//     rule by which the shared press logs were made from the flow curves),
+//   - linearly in the temperature between the tabulated temperatures,
+// i.e. trilinearly in (strain, ln rate, T). Documented clamps: outside the table on any axis the
+// value at the nearest end node is held (no extrapolation; a strain beyond the last node keeps
+// the last stress, a rate at or below 0 the slowest rate's), and the slope with respect to a
+// clamped argument is 0. Inside a cell the slopes are those of the interpolant; exactly on an
+// interior node the cell above the node gives them (the strain and the rate only grow in a
+// plastic step). NaN in any argument gives a NaN stress.
+//
+// Axes: each strictly increasing, at least one node each (an axis of one node is constant);
+// rates > 0. The grid is complete: every (temperature, rate) pair has a curve (a calibration tool
+// fills combinations that were not measured before it writes the table; replay/calibrate).
+// The axes are searched by bisection (std::upper_bound): no allocation, about log2(n) compares.
+// The vectors are sized once, at set-up; evaluation only reads them.
 template <typename S>
-using FlowLaw = std::variant<JohnsonCookParams<S>, HenselSpittelParams<S>, ZenerHollomonParams<S>>;
+struct TabulatedFlowParams {
+  std::vector<S> temperatures;  // K, strictly increasing, >= 1 node
+  std::vector<S> strain_rates;  // 1/s, > 0, strictly increasing, >= 1 node
+  std::vector<S> strains;       // 1, strictly increasing, >= 1 node
+  // Pa, >= 0: the flow stress at node (temperature i, rate j, strain k) is
+  // stress[(i * strain_rates.size() + j) * strains.size() + k], i.e. one curve of
+  // strains.size() values per (temperature, rate), temperature-major.
+  std::vector<S> stress;
+};
+
+namespace detail {
+
+// Where x falls on a tabulated axis: nodes lo <= hi and the position between them. Clamped below
+// the first node or at/above the last one: lo == hi and weight 0. NaN: weight NaN.
+template <typename S>
+struct AxisBracket {
+  std::size_t lo{};  // node at or below x
+  std::size_t hi{};  // node above x (== lo when clamped)
+  S weight{};        // 1, (x - x_lo)/(x_hi - x_lo) in the interpolation variable
+  S per_unit{};      // 1/(x_hi - x_lo) in the interpolation variable [1/unit]; 0 when clamped
+};
+
+// Bracket of x on an increasing `axis`, interpolated linearly in x.
+template <typename S>
+AxisBracket<S> LinearBracket(const std::vector<S>& axis, S x) {
+  const std::size_t last = axis.size() - 1;
+  if (x >= axis[last]) return {last, last, S(0), S(0)};
+  if (x < axis[0]) return {0, 0, S(0), S(0)};
+  if (!(x >= axis[0])) return {0, 0, x, S(0)};  // NaN
+  const auto hi = static_cast<std::size_t>(std::upper_bound(axis.begin(), axis.end(), x) -
+                                           axis.begin());  // axis[hi-1] <= x < axis[hi]
+  const S per_unit = S(1) / (axis[hi] - axis[hi - 1]);
+  return {hi - 1, hi, (x - axis[hi - 1]) * per_unit, per_unit};
+}
+
+// The same, interpolated linearly in ln(x) (x > 0 on the axis); per_unit is 1/ln(x_hi/x_lo).
+template <typename S>
+AxisBracket<S> LogBracket(const std::vector<S>& axis, S x) {
+  using std::log;
+  AxisBracket<S> b = LinearBracket(axis, x);
+  if (b.hi == b.lo) return b;
+  b.per_unit = S(1) / log(axis[b.hi] / axis[b.lo]);
+  b.weight = log(x / axis[b.lo]) * b.per_unit;
+  return b;
+}
+
+}  // namespace detail
+
+template <typename S>
+FlowStressSlopes<S> FlowStressAndSlopes(const TabulatedFlowParams<S>& p, S plastic_strain,
+                                        S plastic_rate, S temperature) {
+  const detail::AxisBracket<S> t = detail::LinearBracket(p.temperatures, temperature);
+  const detail::AxisBracket<S> r = detail::LogBracket(p.strain_rates, plastic_rate);
+  const detail::AxisBracket<S> e = detail::LinearBracket(p.strains, plastic_strain);
+  const std::size_t rates = p.strain_rates.size(), strains = p.strains.size();
+  // One tabulated curve (temperature node i, rate node j) at the strain: value and strain slope.
+  const auto curve = [&](std::size_t i, std::size_t j, S& value, S& slope) {
+    const S* c = p.stress.data() + (i * rates + j) * strains;
+    const S rise = c[e.hi] - c[e.lo];
+    value = c[e.lo] + e.weight * rise;
+    slope = rise * e.per_unit;
+  };
+  // Linear in temperature between the curves of temperature nodes t.lo and t.hi at rate node j.
+  const auto at_rate = [&](std::size_t j, S& value, S& slope) {
+    S v_lo{}, s_lo{}, v_hi{}, s_hi{};
+    curve(t.lo, j, v_lo, s_lo);
+    curve(t.hi, j, v_hi, s_hi);
+    value = v_lo + t.weight * (v_hi - v_lo);
+    slope = s_lo + t.weight * (s_hi - s_lo);
+  };
+  S v_slow{}, s_slow{}, v_fast{}, s_fast{};
+  at_rate(r.lo, v_slow, s_slow);
+  at_rate(r.hi, v_fast, s_fast);
+  const S stress = v_slow + r.weight * (v_fast - v_slow);
+  const S d_strain = s_slow + r.weight * (s_fast - s_slow);
+  // d/d(rate) = d/d(ln rate) / rate; 0 on a clamped rate (where the rate may be 0).
+  const S d_rate = r.hi == r.lo ? S(0) : (v_fast - v_slow) * r.per_unit / plastic_rate;
+  return {stress, d_strain, d_rate};
+}
+
+template <typename S>
+S FlowStress(const TabulatedFlowParams<S>& p, S plastic_strain, S plastic_rate, S temperature) {
+  return FlowStressAndSlopes(p, plastic_strain, plastic_rate, temperature).stress;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One flow law of the four, chosen in the case file; dispatched by std::visit (no virtual call).
+// The tabulated law holds vectors: copying a FlowLaw may allocate (set-up only), evaluating it
+// never does.
+template <typename S>
+using FlowLaw = std::variant<JohnsonCookParams<S>, HenselSpittelParams<S>, ZenerHollomonParams<S>,
+                             TabulatedFlowParams<S>>;
 
 template <typename S>
 S Evaluate(const FlowLaw<S>& law, S plastic_strain, S plastic_rate, S temperature) {

@@ -462,17 +462,20 @@ std::string_view LawName(LawKind kind) {
       return "hensel-spittel";
     case LawKind::kZenerHollomon:
       return "zener-hollomon";
+    case LawKind::kTabulated:
+      return "tabulated";
   }
   return "unknown";
 }
 
 LawKind ParseLawName(std::string_view name) {
-  for (LawKind k : {LawKind::kJohnsonCook, LawKind::kHenselSpittel, LawKind::kZenerHollomon}) {
+  for (LawKind k : {LawKind::kJohnsonCook, LawKind::kHenselSpittel, LawKind::kZenerHollomon,
+                    LawKind::kTabulated}) {
     if (name == LawName(k)) return k;
   }
   throw std::invalid_argument("flow law '" + std::string(name) +
-                              "' is unknown; expected johnson-cook, hensel-spittel or "
-                              "zener-hollomon");
+                              "' is unknown; expected johnson-cook, hensel-spittel, "
+                              "zener-hollomon or tabulated");
 }
 
 std::vector<FlowPoint> FitPoints(const std::vector<FlowCurve>& curves, double min_strain) {
@@ -504,7 +507,8 @@ std::vector<CurveError> CurveErrors(const solver::FlowLaw<double>& law,
   for (const FlowCurve& c : curves) {
     CurveError e{c.temperature_K, c.strain_rate_per_s, 0, 0.0, 0.0};
     for (std::size_t i = 0; i < c.true_strain.size(); ++i) {
-      if (c.true_strain[i] < min_strain) continue;
+      // A relative error of a zero stress (the first point of a curve) is undefined.
+      if (c.true_strain[i] < min_strain || !(c.true_stress_Pa[i] > 0.0)) continue;
       const double model =
           solver::Evaluate(law, c.true_strain[i], c.strain_rate_per_s, c.temperature_K);
       const double error = std::abs(model / c.true_stress_Pa[i] - 1.0);
@@ -550,7 +554,27 @@ LeastSquaresOutcome MinimizeRelativeError(const std::vector<FlowPoint>& points,
   return out;
 }
 
-FitResult FitFlowLaw(LawKind kind, const std::vector<FlowCurve>& curves,
+namespace {
+
+// The table (flow_table.hpp): no fit; the method names the grid.
+FitResult TabulateFlowCurves(const std::vector<FlowCurve>& curves, const FitOptions& options) {
+  FlowTable table = BuildFlowTable(curves, options.table);
+  const solver::TabulatedFlowParams<double>& p = table.law;
+  std::ostringstream method;
+  method << "the measured curves themselves on a " << p.temperatures.size() << " x "
+         << p.strain_rates.size() << " x " << p.strains.size()
+         << " (temperature x rate x strain) grid, each resampled linearly between its points; "
+         << "strains 0 to " << p.strains.back() << " in steps of "
+         << 0.25 * options.table.strain_step << " below 0.05 and " << options.table.strain_step
+         << " above; evaluated linearly in strain, ln(rate) and T, end values held outside";
+  FitResult r;
+  r.method = method.str();
+  r.law = std::move(table.law);
+  r.table_rows = std::move(table.rows);
+  return r;
+}
+
+FitResult FitFormula(LawKind kind, const std::vector<FlowCurve>& curves,
                      const FitOptions& options) {
   RequireTwoTemperaturesAndRates(curves);
   const std::vector<FlowPoint> points = FitPoints(curves, options.min_strain);
@@ -567,13 +591,24 @@ FitResult FitFlowLaw(LawKind kind, const std::vector<FlowCurve>& curves,
     case LawKind::kZenerHollomon:
       r = FitZenerHollomon(curves, points, options);
       break;
+    case LawKind::kTabulated:
+      throw std::logic_error("FitFormula: a table is built, not fitted");
   }
-  r.kind = kind;
   r.method += options.objective == Objective::kSquares
                   ? "; minimised: sum of squared relative errors"
                   : "; minimised: sum of absolute relative errors (least squares, then " +
                         std::to_string(options.reweighting_passes) +
                         " reweighted Levenberg-Marquardt passes)";
+  return r;
+}
+
+}  // namespace
+
+FitResult FitFlowLaw(LawKind kind, const std::vector<FlowCurve>& curves,
+                     const FitOptions& options) {
+  FitResult r = kind == LawKind::kTabulated ? TabulateFlowCurves(curves, options)
+                                            : FitFormula(kind, curves, options);
+  r.kind = kind;
   r.curves = CurveErrors(r.law, curves, options.min_strain);
   double sum = 0.0;
   std::size_t count = 0;

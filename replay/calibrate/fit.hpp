@@ -10,6 +10,10 @@
 //
 // The models are evaluated with the solver's own FlowStress<double>, so the fitted constants
 // mean exactly what the solver will compute with them.
+//
+// "tabulated" is not fitted: the table is the curves themselves on a common grid
+// (flow_table.hpp); FitFlowLaw builds it and reports its error against the measured points like
+// a fit's, so that the tool and its header are the same for all four laws.
 #pragma once
 
 #include <cstddef>
@@ -21,13 +25,14 @@
 #include <Eigen/Core>
 
 #include "replay/calibrate/flow_curves.hpp"
+#include "replay/calibrate/flow_table.hpp"
 #include "solver/flow_stress.hpp"
 
 namespace forgetwin::replay {
 
-enum class LawKind { kJohnsonCook, kHenselSpittel, kZenerHollomon };
+enum class LawKind { kJohnsonCook, kHenselSpittel, kZenerHollomon, kTabulated };
 
-// "johnson-cook", "hensel-spittel" or "zener-hollomon".
+// "johnson-cook", "hensel-spittel", "zener-hollomon" or "tabulated".
 std::string_view LawName(LawKind kind);
 // Inverse of LawName; throws std::invalid_argument naming the value and the accepted names.
 LawKind ParseLawName(std::string_view name);
@@ -46,6 +51,8 @@ struct FitOptions {
   double reweighting_floor{1.0e-4};      // 1, floor on |r_i| in the kAbsolute weights
   int max_function_evaluations{400000};  // per Levenberg-Marquardt run
   double tolerance{1.0e-13};             // relative ftol and xtol of Levenberg-Marquardt
+  FlowTableOptions table{};              // kTabulated: the strain grid (min_strain does not
+                                         // apply to the table, which holds the rise too)
 };
 
 // One measured point in SI units, as the fits use it.
@@ -60,7 +67,8 @@ struct FlowPoint {
 // Points of all curves with strain >= min_strain.
 std::vector<FlowPoint> FitPoints(const std::vector<FlowCurve>& curves, double min_strain);
 
-// Error of a law on one curve, over its points with strain >= min_strain.
+// Error of a law on one curve, over its points with strain >= min_strain and a measured stress
+// > 0 (the relative error of a zero stress is undefined).
 struct CurveError {
   double temperature_K{};       // K
   double strain_rate_per_s{};   // 1/s
@@ -78,13 +86,15 @@ struct FitResult {
   std::vector<CurveError> curves;           // one per input curve, in input order
   double mean_abs_rel_error{};              // 1, over all fitted points
   double worst_curve_mean_abs_rel_error{};  // 1, the largest per-curve mean
-  int lm_status{};             // Eigen LevenbergMarquardtSpace::Status of the final run
-  int function_evaluations{};  // of the final Levenberg-Marquardt run
-  std::string method;          // how the start point was found and what was held fixed
+  int lm_status{};                       // Eigen LevenbergMarquardtSpace::Status of the final run
+  int function_evaluations{};            // of the final Levenberg-Marquardt run
+  std::string method;                    // how the start point was found and what was held fixed
+  std::vector<FlowTableRow> table_rows;  // kTabulated: how each row was obtained; else empty
 };
 
 // Calibrates `kind` on `curves`. Throws std::invalid_argument when the curves cannot determine
-// the law (e.g. fewer than two temperatures or rates, or too few points above min_strain).
+// the law (e.g. fewer than two temperatures or rates, or too few points above min_strain; for a
+// table, see BuildFlowTable).
 FitResult FitFlowLaw(LawKind kind, const std::vector<FlowCurve>& curves, const FitOptions& options);
 
 // The Levenberg-Marquardt core, reusable by other calibrations (a press log turned into flow

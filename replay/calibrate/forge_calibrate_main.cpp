@@ -1,11 +1,17 @@
-// forge-calibrate: fits a hot-working flow law to measured flow curves and writes the
-// [material.flow_law] block of a case file.
+// forge-calibrate: fits a hot-working flow law to measured flow curves, or tabulates them, and
+// writes the [material.flow_law] block of a case file; or turns a press log back into a flow
+// curve, so that a press's own tests can calibrate its twin.
 //
-//   forge-calibrate --curves CSV --law johnson-cook|hensel-spittel|zener-hollomon --out FILE.toml
-//                   [--report FILE.json] [--min-strain 0.02] [--objective absolute|squares]
+//   forge-calibrate --curves CSV --law johnson-cook|hensel-spittel|zener-hollomon|tabulated
+//                   --out FILE.toml [--report FILE.json] [--min-strain 0.02]
+//                   [--objective absolute|squares] [--table-strain-step 0.01]
+//   forge-calibrate --press-log LOG.csv --out CURVE.csv [--billet-height-mm 25.4]
+//                   [--billet-diameter-mm 25.4] [--load-fraction 0.05] [--rate-fit-travel-mm 0.25]
 //
-// Prints the per-curve error table to stdout. Exit status: 0 success, 2 bad input (the message
-// on stderr names the file, line, column, value and what was expected), 1 any other failure.
+// Prints the per-curve error table (or the curve's extent) to stdout. Exit status: 0 success,
+// 2 bad input (the message on stderr names the file, line, column, value and what was expected),
+// 1 any other failure.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +25,7 @@
 
 #include "replay/calibrate/fit.hpp"
 #include "replay/calibrate/flow_curves.hpp"
+#include "replay/calibrate/press_log_curve.hpp"
 #include "solver/sim/material_toml.hpp"
 
 namespace forgetwin::replay {
@@ -33,10 +40,17 @@ constexpr int kBadInput = 2;
 struct Arguments {
   std::string curves;                 // path of the flow-curve CSV
   std::string law;                    // law name
-  std::string out;                    // path of the TOML to write
+  std::string out;                    // path of the TOML (or, with press_log, CSV) to write
   std::string report;                 // optional path of the JSON report
   double min_strain{0.02};            // 1
   std::string objective{"absolute"};  // "absolute" or "squares"
+  double table_strain_step{0.01};     // 1, tabulated: strain step above 0.05
+  // --press-log mode:
+  std::string press_log;            // path of the CSV press log
+  double billet_height_mm{25.4};    // H0, mm
+  double billet_diameter_mm{25.4};  // D0, mm
+  double load_fraction{0.05};       // 1
+  double rate_fit_travel_mm{0.25};  // mm, ram travel either side of the ram-speed fit
 };
 
 std::string ErrorTable(const FitResult& fit) {
@@ -51,20 +65,35 @@ std::string ErrorTable(const FitResult& fit) {
   }
   t << "all points: mean " << std::setprecision(2) << 100.0 * fit.mean_abs_rel_error
     << " %; worst curve mean " << 100.0 * fit.worst_curve_mean_abs_rel_error << " %\n";
+  for (const FlowTableRow& row : fit.table_rows) {
+    if (row.measured) continue;
+    t << std::defaultfloat << std::setprecision(6) << "not measured, filled: " << row.temperature_K
+      << " K, " << row.strain_rate_per_s << " 1/s: " << row.how << "\n";
+  }
   return t.str();
 }
 
 std::string Header(const Arguments& a, const FitResult& fit) {
   std::ostringstream h;
+  const bool table = fit.kind == LawKind::kTabulated;
   h << "Flow law calibrated by forge-calibrate (replay/calibrate); generated, do not edit.\n"
     << "command: forge-calibrate --curves " << a.curves << " --law " << a.law << " --out " << a.out
-    << " --min-strain " << a.min_strain << " --objective " << a.objective << "\n"
-    << "method: " << fit.method << "\n"
-    << "Levenberg-Marquardt status " << fit.lm_status << ", " << fit.function_evaluations
-    << " function evaluations\n"
-    << "relative stress error |sigma_model/sigma_measured - 1| per curve, over the points with\n"
-    << "true strain >= " << a.min_strain << " (below it the curves climb the elastic line):\n"
-    << ErrorTable(fit);
+    << " --min-strain " << a.min_strain;
+  if (table) {
+    h << " --table-strain-step " << a.table_strain_step << "\n"
+      << "method: " << fit.method << "\n"
+      << "relative stress error |sigma_table/sigma_measured - 1| per curve, over the points with\n"
+      << "true strain >= " << a.min_strain << " (resampling on the grid; a filled row has no "
+      << "measured points):\n";
+  } else {
+    h << " --objective " << a.objective << "\n"
+      << "method: " << fit.method << "\n"
+      << "Levenberg-Marquardt status " << fit.lm_status << ", " << fit.function_evaluations
+      << " function evaluations\n"
+      << "relative stress error |sigma_model/sigma_measured - 1| per curve, over the points with\n"
+      << "true strain >= " << a.min_strain << " (below it the curves climb the elastic line):\n";
+  }
+  h << ErrorTable(fit);
   return h.str();
 }
 
@@ -77,6 +106,13 @@ nlohmann::json Report(const Arguments& a, const FitResult& fit) {
                       {"mean_abs_rel_error_percent", 100.0 * e.mean_abs_rel_error},
                       {"max_abs_rel_error_percent", 100.0 * e.max_abs_rel_error}});
   }
+  nlohmann::json filled = nlohmann::json::array();
+  for (const FlowTableRow& row : fit.table_rows) {
+    if (row.measured) continue;
+    filled.push_back({{"temperature_K", row.temperature_K},
+                      {"strain_rate_per_s", row.strain_rate_per_s},
+                      {"how", row.how}});
+  }
   return {{"law", std::string(LawName(fit.kind))},
           {"curves_file", a.curves},
           {"min_strain", a.min_strain},
@@ -86,7 +122,8 @@ nlohmann::json Report(const Arguments& a, const FitResult& fit) {
           {"function_evaluations", fit.function_evaluations},
           {"mean_abs_rel_error_percent", 100.0 * fit.mean_abs_rel_error},
           {"worst_curve_mean_abs_rel_error_percent", 100.0 * fit.worst_curve_mean_abs_rel_error},
-          {"curves", curves}};
+          {"curves", curves},
+          {"filled_table_rows", filled}};
 }
 
 void WriteText(const std::string& path, const std::string& text) {
@@ -96,12 +133,58 @@ void WriteText(const std::string& path, const std::string& text) {
   if (!out) throw std::runtime_error(path + ": cannot write the file");
 }
 
+// --press-log: the log's flow curve, as a flow-curve CSV.
+int RunPressLog(const Arguments& a) {
+  PressLogCurveOptions o;
+  o.billet_height_m = a.billet_height_mm * 1e-3;
+  o.billet_diameter_m = a.billet_diameter_mm * 1e-3;
+  o.load_fraction = a.load_fraction;
+  o.rate_half_travel_m = a.rate_fit_travel_mm * 1e-3;
+  const std::vector<PressLogPoint> points = FlowCurveFromPressLogFile(a.press_log, o);
+  const auto [t_lo, t_hi] = std::minmax_element(points.begin(), points.end(),
+                                                [](const PressLogPoint& x, const PressLogPoint& y) {
+                                                  return x.temperature_K < y.temperature_K;
+                                                });
+  const auto [r_lo, r_hi] = std::minmax_element(points.begin(), points.end(),
+                                                [](const PressLogPoint& x, const PressLogPoint& y) {
+                                                  return x.strain_rate_per_s < y.strain_rate_per_s;
+                                                });
+  std::ostringstream summary;
+  summary << points.size() << " points, true strain " << points.front().true_strain << " to "
+          << points.back().true_strain << ", strain rate " << r_lo->strain_rate_per_s << " to "
+          << r_hi->strain_rate_per_s << " 1/s, billet " << t_lo->temperature_K << " to "
+          << t_hi->temperature_K << " K";
+  std::ostringstream comment;
+  comment << "Flow curve from a press log by forge-calibrate (replay/calibrate); generated, do "
+             "not edit.\n"
+          << "command: forge-calibrate --press-log " << a.press_log << " --out " << a.out
+          << " --billet-height-mm " << a.billet_height_mm << " --billet-diameter-mm "
+          << a.billet_diameter_mm << " --load-fraction " << a.load_fraction
+          << " --rate-fit-travel-mm " << a.rate_fit_travel_mm << "\n"
+          << "uniform deformation: eps = ln(H0/H), rate = v/H, sigma = F H / (A0 H0), H = H0 - ram "
+             "position,\n"
+          << "A0 = pi D0^2 / 4, T = the billet thermocouple; samples judged by the twin's input "
+             "validation,\n"
+          << "compression window: ram moving down, load above " << a.load_fraction
+          << " x its maximum (replay/calibrate/press_log_curve.hpp)\n"
+          << summary.str();
+  const std::string csv = FlowCurveCsv(points, comment.str());
+  // The file must read back as flow curves (it is meant as forge-calibrate --curves input).
+  std::istringstream check(csv);
+  ParseFlowCurves(check, a.out);
+  WriteText(a.out, csv);
+  std::cout << "flow curve of " << a.press_log << ": " << summary.str() << "\n";
+  return 0;
+}
+
 int Run(const Arguments& a) {
+  if (!a.press_log.empty()) return RunPressLog(a);
   const LawKind kind = ParseLawName(a.law);
   const std::vector<FlowCurve> curves = ReadFlowCurves(a.curves);
   FitOptions options;
   options.min_strain = a.min_strain;
   options.objective = a.objective == "squares" ? Objective::kSquares : Objective::kAbsolute;
+  options.table.strain_step = a.table_strain_step;
   const FitResult fit = FitFlowLaw(kind, curves, options);
   const std::string toml = FlowLawToml(fit.law, Header(a, fit));
   // The file must give back the stresses just reported: read it again and compare.
@@ -126,30 +209,85 @@ int Run(const Arguments& a) {
 int main(int argc, char** argv) {
   using forgetwin::replay::Arguments;
   Arguments a;
-  CLI::App app{"Fit a hot-working flow law to measured flow curves; write a TOML material block"};
-  app.add_option("--curves", a.curves,
-                 "flow-curve CSV: temperature_K,strain_rate_per_s,true_strain,true_stress_MPa")
+  CLI::App app{
+      "Fit a hot-working flow law to measured flow curves, or tabulate them, and write a TOML "
+      "material block ([material.flow_law]); or, with --press-log, turn a press log back into a "
+      "flow curve (CSV) under uniform deformation"};
+  auto* curves =
+      app.add_option("--curves", a.curves,
+                     "flow-curve CSV: temperature_K,strain_rate_per_s,true_strain,true_stress_MPa");
+  auto* law =
+      app.add_option("--law", a.law,
+                     "johnson-cook, hensel-spittel or zener-hollomon (fitted), or tabulated (the "
+                     "curves themselves on a temperature x rate x strain grid, missing "
+                     "combinations filled from neighbouring curves)")
+          ->check(CLI::IsMember({"johnson-cook", "hensel-spittel", "zener-hollomon", "tabulated"}));
+  app.add_option("--out", a.out,
+                 "file to write: the TOML material block ([material.flow_law]); with --press-log "
+                 "the flow-curve CSV")
       ->required();
-  app.add_option("--law", a.law, "johnson-cook, hensel-spittel or zener-hollomon")
-      ->required()
-      ->check(CLI::IsMember({"johnson-cook", "hensel-spittel", "zener-hollomon"}));
-  app.add_option("--out", a.out, "TOML file to write ([material.flow_law])")->required();
-  app.add_option("--report", a.report, "JSON file to write with the per-curve error table");
-  app.add_option("--min-strain", a.min_strain,
-                 "points below this true strain are not fitted (elastic rise)")
-      ->check(CLI::Range(0.0, 0.5));
-  app.add_option("--objective", a.objective,
-                 "absolute: minimise the sum of absolute relative errors (the reported figure; "
-                 "default); squares: the sum of their squares")
-      ->check(CLI::IsMember({"absolute", "squares"}));
+  auto* report =
+      app.add_option("--report", a.report, "JSON file to write with the per-curve error table");
+  auto* min_strain = app.add_option("--min-strain", a.min_strain,
+                                    "points below this true strain are not fitted and not in "
+                                    "the error table (elastic rise); a table holds them anyway")
+                         ->check(CLI::Range(0.0, 0.5));
+  auto* objective =
+      app.add_option("--objective", a.objective,
+                     "absolute: minimise the sum of absolute relative errors (the reported "
+                     "figure; default); squares: the sum of their squares")
+          ->check(CLI::IsMember({"absolute", "squares"}));
+  auto* step = app.add_option("--table-strain-step", a.table_strain_step,
+                              "tabulated: strain step of the table above strain 0.05 (a quarter "
+                              "of it below, where the curves rise from zero); default 0.01")
+                   ->check(CLI::Range(1.0e-4, 0.5));
+  auto* press_log =
+      app.add_option("--press-log", a.press_log,
+                     "CSV press log (time_s,ram_position_mm,load_kN,billet_temperature_C,...): "
+                     "write its flow curve to --out instead of calibrating: eps = ln(H0/H), "
+                     "rate = v/H, sigma = F H / (A0 H0), T = billet thermocouple, over the "
+                     "compression window (ram moving down, load above --load-fraction of its "
+                     "maximum, samples the twin accepts)");
+  auto* height = app.add_option("--billet-height-mm", a.billet_height_mm,
+                                "with --press-log: initial billet height H0, mm (default 25.4)")
+                     ->check(CLI::PositiveNumber);
+  auto* diameter = app.add_option("--billet-diameter-mm", a.billet_diameter_mm,
+                                  "with --press-log: initial billet diameter D0, mm (default 25.4)")
+                       ->check(CLI::PositiveNumber);
+  auto* fraction = app.add_option("--load-fraction", a.load_fraction,
+                                  "with --press-log: compression window threshold, a fraction "
+                                  "of the largest load (default 0.05)")
+                       ->check(CLI::Range(1.0e-6, 0.999999));
+  auto* travel = app.add_option("--rate-fit-travel-mm", a.rate_fit_travel_mm,
+                                "with --press-log: the ram speed of a sample is the "
+                                "least-squares slope over the samples within this ram travel "
+                                "either side, mm (default 0.25)")
+                     ->check(CLI::PositiveNumber);
+  for (CLI::Option* o : {curves, law, report, min_strain, objective, step})
+    press_log->excludes(o);
+  for (CLI::Option* o : {height, diameter, fraction, travel})
+    o->needs(press_log);
   try {
     app.parse(argc, argv);
+    if (a.press_log.empty() && (a.curves.empty() || a.law.empty())) {
+      throw CLI::RequiredError("--curves and --law (or --press-log)");
+    }
+    // No option that the chosen law would ignore.
+    if (a.law == "tabulated" && objective->count() > 0) {
+      throw CLI::ValidationError("--objective", "applies to the fitted laws, not to tabulated");
+    }
+    if (!a.law.empty() && a.law != "tabulated" && step->count() > 0) {
+      throw CLI::ValidationError("--table-strain-step", "applies to --law tabulated only");
+    }
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
   try {
     return forgetwin::replay::Run(a);
   } catch (const forgetwin::replay::FlowCurveError& e) {
+    std::cerr << "forge-calibrate: " << e.what() << "\n";
+    return forgetwin::replay::kBadInput;
+  } catch (const forgetwin::replay::PressLogError& e) {
     std::cerr << "forge-calibrate: " << e.what() << "\n";
     return forgetwin::replay::kBadInput;
   } catch (const std::invalid_argument& e) {

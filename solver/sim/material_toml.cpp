@@ -1,11 +1,14 @@
 #include "solver/sim/material_toml.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <type_traits>
+#include <vector>
 
 #include <toml++/toml.h>
 
@@ -24,6 +27,24 @@ std::string Number(double v) {
   std::string text = s.str();
   if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
   return text;
+}
+
+// The shortest decimal that reads back as exactly `v` (std::to_chars), with a '.' or an exponent.
+// Used for the tabulated law's arrays, where 17 digits would turn 24.15 into 24.149999999999999,
+// and for the values quoted in error messages.
+std::string ShortNumber(double v) {
+  char buffer[32];
+  const std::to_chars_result r = std::to_chars(buffer, buffer + sizeof buffer, v);
+  std::string text(buffer, r.ptr);
+  if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
+  return text;
+}
+
+// "573 K, 0.01 1/s": a tabulated curve's temperature and rate, for comments and messages.
+std::string CurveLabel(double temperature_K, double rate_per_s) {
+  std::ostringstream s;
+  s << temperature_K << " K, " << rate_per_s << " 1/s";
+  return s.str();
 }
 
 class TomlWriter {
@@ -48,9 +69,40 @@ class TomlWriter {
     }
     out_ << "]  # " << unit << "; c0..c5 of c0 + c1 eps + ... + c5 eps^5\n";
   }
+  // key = [v0, v1, ...] (values divided by `unit_factor`), ten a line.
+  void Values(std::string_view key, const std::vector<double>& v, double unit_factor,
+              std::string_view unit) {
+    out_ << key << " = [";
+    ValueList(v.data(), v.size(), unit_factor, "  ");
+    out_ << "]  # " << unit << "\n";
+  }
+  // One row per tabulated curve, each introduced by a comment line naming its temperature and
+  // strain rate; values in MPa.
+  void StressRows(std::string_view key, const solver::TabulatedFlowParams<double>& p) {
+    out_ << key << " = [\n";
+    const std::size_t n = p.strains.size();
+    for (std::size_t i = 0; i < p.temperatures.size(); ++i) {
+      for (std::size_t j = 0; j < p.strain_rates.size(); ++j) {
+        const std::size_t row = i * p.strain_rates.size() + j;
+        out_ << "  # row " << row << ": " << CurveLabel(p.temperatures[i], p.strain_rates[j])
+             << "\n  [";
+        ValueList(p.stress.data() + row * n, n, kPaPerMPa, "   ");
+        out_ << "],\n";
+      }
+    }
+    out_ << "]\n";
+  }
   std::string Text() const { return out_.str(); }
 
  private:
+  void ValueList(const double* v, std::size_t n, double unit_factor, std::string_view indent) {
+    constexpr std::size_t kPerLine = 10;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k > 0) out_ << (k % kPerLine == 0 ? ",\n" + std::string(indent) : ", ");
+      out_ << ShortNumber(v[k] / unit_factor);
+    }
+  }
+
   std::ostringstream out_;
 };
 
@@ -101,6 +153,20 @@ void Write(TomlWriter& w, const solver::ZenerHollomonParams<double>& p) {
   w.Key("rate_min_per_s", p.rate_min, "1/s, strain-rate floor");
 }
 
+void Write(TomlWriter& w, const solver::TabulatedFlowParams<double>& p) {
+  w.Key("law", "tabulated");
+  w.Comment(
+      "flow stress from the table: piecewise-linear in the strain, linear in ln(rate), linear in\n"
+      "T between the nodes; outside the table the end values are held (solver/flow_stress.hpp).\n"
+      "stress_MPa holds one row per (temperature, strain rate), temperature-major: row\n"
+      "i * len(strain_rates_per_s) + j is temperatures_K[i] and strain_rates_per_s[j], one\n"
+      "value per entry of strains");
+  w.Values("temperatures_K", p.temperatures, 1.0, "K, increasing");
+  w.Values("strain_rates_per_s", p.strain_rates, 1.0, "1/s, increasing");
+  w.Values("strains", p.strains, 1.0, "1, true plastic strain, increasing");
+  w.StressRows("stress_MPa", p);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Reading.
 
@@ -146,6 +212,71 @@ class TableReader {
     return c;
   }
 
+  // An array of numbers, each finite and `in_range`, strictly increasing.
+  template <typename InRange>
+  std::vector<double> Axis(std::string_view key, InRange in_range, std::string_view what) {
+    used_.insert(std::string(key));
+    const std::string expected = "a non-empty array of " + std::string(what) + ", increasing";
+    const toml::node* node = t_.get(key);
+    if (!node) Missing(key, expected);
+    const toml::array* a = node->as_array();
+    if (!a || a->empty()) Bad(*node, key, expected);
+    std::vector<double> axis;
+    for (std::size_t k = 0; k < a->size(); ++k) {
+      const std::optional<double> v = (*a)[k].value<double>();
+      const std::string element = std::string(key) + "[" + std::to_string(k) + "]";
+      if (!v || !std::isfinite(*v) || !in_range(*v)) Bad((*a)[k], element, what);
+      if (k > 0 && !(*v > axis.back())) {
+        Bad((*a)[k], element,
+            "a value above " + std::string(key) + "[" + std::to_string(k - 1) +
+                "] = " + ShortNumber(axis.back()) + " (the axis must increase)");
+      }
+      axis.push_back(*v);
+    }
+    return axis;
+  }
+
+  // The tabulated law's stress rows: `rows` arrays of `columns` finite stresses >= 0 (MPa),
+  // returned in Pa in the same order. `label(row)` names a row's temperature and rate.
+  template <typename Label>
+  std::vector<double> StressRows(std::string_view key, std::size_t rows, std::size_t columns,
+                                 Label label) {
+    used_.insert(std::string(key));
+    std::ostringstream expected;
+    expected << "an array of " << rows << " rows (one per temperature and strain rate, "
+             << "temperature-major) of " << columns << " stresses >= 0 in MPa (one per strain)";
+    const toml::node* node = t_.get(key);
+    if (!node) Missing(key, expected.str());
+    const toml::array* a = node->as_array();
+    if (!a) Bad(*node, key, expected.str());
+    if (a->size() != rows) {
+      throw MaterialTomlError(Where(*node) + "key '" + std::string(key) + "' has " +
+                              std::to_string(a->size()) + " rows; expected " + expected.str());
+    }
+    std::vector<double> stress;
+    stress.reserve(rows * columns);
+    for (std::size_t i = 0; i < rows; ++i) {
+      const std::string row_name = std::string(key) + "[" + std::to_string(i) + "]";
+      const toml::array* row = (*a)[i].as_array();
+      if (!row || row->size() != columns) {
+        std::ostringstream out;
+        out << Where((*a)[i]) << "key '" << row_name << "' (" << label(i) << ") has "
+            << (row ? std::to_string(row->size()) + " values" : std::string("no array"))
+            << "; expected an array of " << columns << " stresses in MPa, one per strain";
+        throw MaterialTomlError(out.str());
+      }
+      for (std::size_t k = 0; k < columns; ++k) {
+        const std::optional<double> v = (*row)[k].value<double>();
+        if (!v || !std::isfinite(*v) || !(*v >= 0.0)) {
+          Bad((*row)[k], row_name + "[" + std::to_string(k) + "]",
+              "a stress >= 0 in MPa (" + label(i) + ")");
+        }
+        stress.push_back(*v * kPaPerMPa);
+      }
+    }
+    return stress;
+  }
+
   // Every key of the table must have been read: an accepted but ignored key is an error.
   void RejectUnused() const {
     for (const auto& [key, node] : t_) {
@@ -175,7 +306,12 @@ class TableReader {
                         std::string_view expected) const {
     std::ostringstream out;
     out << Where(node) << "key '" << key << "' = ";
-    node.visit([&](const auto& value) { out << value; });
+    if (const std::optional<double> v =
+            node.is_floating_point() ? node.value<double>() : std::nullopt) {
+      out << ShortNumber(*v);  // 0.1, not toml++'s 0.10000000000000001
+    } else {
+      node.visit([&](const auto& value) { out << value; });
+    }
     out << "; expected " << expected;
     throw MaterialTomlError(out.str());
   }
@@ -235,6 +371,22 @@ solver::ZenerHollomonParams<double> ReadZenerHollomon(TableReader& r) {
   return p;
 }
 
+solver::TabulatedFlowParams<double> ReadTabulated(TableReader& r) {
+  solver::TabulatedFlowParams<double> p;
+  p.temperatures = r.Axis(
+      "temperatures_K", [](double v) { return v > 0.0; }, "temperatures > 0 in K");
+  p.strain_rates = r.Axis(
+      "strain_rates_per_s", [](double v) { return v > 0.0; }, "strain rates > 0 in 1/s");
+  p.strains = r.Axis(
+      "strains", [](double v) { return v >= 0.0; }, "true strains >= 0");
+  const std::size_t rates = p.strain_rates.size();
+  p.stress = r.StressRows(
+      "stress_MPa", p.temperatures.size() * rates, p.strains.size(), [&](std::size_t row) {
+        return CurveLabel(p.temperatures[row / rates], p.strain_rates[row % rates]);
+      });
+  return p;
+}
+
 }  // namespace
 
 std::string FlowLawToml(const solver::FlowLaw<double>& law, std::string_view header_comment) {
@@ -273,11 +425,14 @@ solver::FlowLaw<double> ParseFlowLawToml(std::string_view text, const std::strin
     out = ReadHenselSpittel(r);
   } else if (law == "zener-hollomon") {
     out = ReadZenerHollomon(r);
+  } else if (law == "tabulated") {
+    out = ReadTabulated(r);
   } else {
     std::ostringstream msg;
     msg << (law_node ? r.Where(*law_node) : source_name + ": [material.flow_law] ")
         << "law = " << (law_node ? law_node->value_or<std::string>("(not a string)") : "(missing)")
-        << "; expected \"johnson-cook\", \"hensel-spittel\" or \"zener-hollomon\"";
+        << "; expected \"johnson-cook\", \"hensel-spittel\", \"zener-hollomon\" or "
+           "\"tabulated\"";
     throw MaterialTomlError(msg.str());
   }
   r.RejectUnused();

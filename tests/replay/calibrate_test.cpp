@@ -1,8 +1,10 @@
 // Flow-law calibration (replay/calibrate): the flow-curve CSV reader, the fits on synthetic data
 // from known constants, the fits of the shared 7075 curves against the project's acceptance
-// figures, the TOML material block, and the forge-calibrate program's exit status.
+// figures, the tabulated law's table, the TOML material block, press logs turned back into flow
+// curves, and the forge-calibrate program's exit status.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +17,8 @@
 
 #include "replay/calibrate/fit.hpp"
 #include "replay/calibrate/flow_curves.hpp"
+#include "replay/calibrate/flow_table.hpp"
+#include "replay/calibrate/press_log_curve.hpp"
 #include "solver/sim/material_toml.hpp"
 
 namespace forgetwin::replay {
@@ -22,14 +26,17 @@ namespace {
 
 // The material block reader and writer live with the case reader (solver/sim).
 using sim::FlowLawToml;
-using sim::ParseFlowLawToml;
 using sim::MaterialTomlError;
+using sim::ParseFlowLawToml;
 using sim::ReadFlowLawToml;
 
 namespace fs = std::filesystem;
 
 const fs::path kSource = FORGETWIN_SOURCE_DIR;
 const fs::path kCurves = kSource / "tests/data/flow-curves/as-cast-7075-hot-compression.csv";
+const fs::path kLog673 = kSource / "tests/data/press-logs/axial-7075-673K-2.54mm_s.csv";
+const fs::path kFaulty673 = kSource / "tests/data/press-logs/axial-7075-673K-2.54mm_s-faulty.csv";
+const fs::path kTabulatedFile = kSource / "cases/materials/7075-as-cast-tabulated.toml";
 
 fs::path TempDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
@@ -302,6 +309,69 @@ TEST(CalibrationOf7075, CommittedMaterialFilesReproduceTheFigures) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The tabulated law (flow_table.hpp): the shared curves on a 4 x 4 x 106 grid.
+
+// Against the measured points (strain >= 0.02) only the resampling on the strain grid remains:
+// measured 0.06 % at worst per curve, 2.6 % at worst on one point (the end of the rise); held
+// to 0.1 % and 3 %.
+TEST(FlowTable, MeasuredCurvesComeBackWithinTheResamplingError) {
+  const FitResult table = FitFlowLaw(LawKind::kTabulated, ReadFlowCurves(kCurves), FitOptions{});
+  ASSERT_EQ(table.curves.size(), 13u);
+  for (const CurveError& e : table.curves) {
+    EXPECT_LT(e.mean_abs_rel_error, 1.0e-3) << e.temperature_K << " K, " << e.strain_rate_per_s;
+    EXPECT_LT(e.max_abs_rel_error, 3.0e-2) << e.temperature_K << " K, " << e.strain_rate_per_s;
+  }
+  EXPECT_LT(table.mean_abs_rel_error, 5.0e-4);
+}
+
+// 13 of 16 (T, rate) pairs are measured; 623 K and 723 K at 1 1/s lie between measured rates
+// (rule 1: linear in ln(rate), here the mean of the 0.1 and 10 1/s rows), 673 K at 10 1/s
+// between measured temperatures (rule 2: the mean of the 623 K and 723 K rows). Within 1e-4
+// MPa, the rounding of a table stress.
+TEST(FlowTable, FillsTheMissingCurvesFromTheirMeasuredNeighbours) {
+  const FlowTable table = BuildFlowTable(ReadFlowCurves(kCurves), FlowTableOptions{});
+  const solver::TabulatedFlowParams<double>& p = table.law;
+  ASSERT_EQ(p.temperatures, (std::vector<double>{573.0, 623.0, 673.0, 723.0}));
+  ASSERT_EQ(p.strain_rates, (std::vector<double>{0.01, 0.1, 1.0, 10.0}));
+  ASSERT_EQ(p.strains.size(), 106u);
+  ASSERT_EQ(p.stress.size(), 16u * 106u);
+  const std::size_t n = p.strains.size();
+  const auto row = [&](std::size_t i, std::size_t j) { return p.stress.data() + (i * 4 + j) * n; };
+  struct Fill {
+    std::size_t i, j;                // the filled row
+    std::size_t a_i, a_j, b_i, b_j;  // the two measured rows whose mean it is
+    const char* rule;
+  };
+  for (const Fill& f : {Fill{1, 2, 1, 1, 1, 3, "linear in ln(rate)"},
+                        Fill{2, 3, 1, 3, 3, 3, "linear in temperature"},
+                        Fill{3, 2, 3, 1, 3, 3, "linear in ln(rate)"}}) {
+    const FlowTableRow& info = table.rows[f.i * 4 + f.j];
+    EXPECT_FALSE(info.measured);
+    EXPECT_NE(info.how.find(f.rule), std::string::npos) << info.how;
+    for (std::size_t k = 0; k < n; ++k) {
+      EXPECT_NEAR(row(f.i, f.j)[k], 0.5 * (row(f.a_i, f.a_j)[k] + row(f.b_i, f.b_j)[k]), 100.0)
+          << f.i << " " << f.j << " strain " << p.strains[k];
+    }
+  }
+  std::size_t measured = 0;
+  for (const FlowTableRow& r : table.rows)
+    measured += r.measured ? 1 : 0;
+  EXPECT_EQ(measured, 13u);
+}
+
+// The committed material file (forge-calibrate --law tabulated) is the table a fresh build gives,
+// node for node.
+TEST(FlowTable, CommittedMaterialFileIsTheFreshTable) {
+  const FlowTable fresh = BuildFlowTable(ReadFlowCurves(kCurves), FlowTableOptions{});
+  const solver::FlowLaw<double> law = ReadFlowLawToml(kTabulatedFile);
+  const auto& file = std::get<solver::TabulatedFlowParams<double>>(law);
+  EXPECT_EQ(file.temperatures, fresh.law.temperatures);
+  EXPECT_EQ(file.strain_rates, fresh.law.strain_rates);
+  EXPECT_EQ(file.strains, fresh.law.strains);
+  EXPECT_TRUE(file.stress == fresh.law.stress);
+}
+
+// ---------------------------------------------------------------------------------------------
 // TOML material block.
 
 // Stresses of a law and of the law read back from its TOML, at a few states: equal to 1e-14
@@ -408,6 +478,236 @@ TEST(ForgeCalibrate, WritesTomlAndJsonReport) {
   json << std::ifstream(report).rdbuf();
   EXPECT_NE(json.str().find("\"mean_abs_rel_error_percent\""), std::string::npos);
   EXPECT_NE(json.str().find("\"temperature_K\": 723.0"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The tabulated law's TOML block.
+
+// Bit for bit: the table's stresses are 1e-4 MPa decimals in Pa, its axes short decimals, and
+// the writer uses the shortest decimals that read back exactly.
+TEST(MaterialToml, TabulatedRoundTripsBitForBit) {
+  const FlowTable table = BuildFlowTable(ReadFlowCurves(kCurves), FlowTableOptions{});
+  const std::string text = FlowLawToml(table.law, "header");
+  const solver::FlowLaw<double> law = ParseFlowLawToml(text, "t.toml");
+  const auto& back = std::get<solver::TabulatedFlowParams<double>>(law);
+  EXPECT_EQ(back.temperatures, table.law.temperatures);
+  EXPECT_EQ(back.strain_rates, table.law.strain_rates);
+  EXPECT_EQ(back.strains, table.law.strains);
+  EXPECT_TRUE(back.stress == table.law.stress);
+  EXPECT_EQ(FlowLawToml(back, "header"), text);
+}
+
+// A 2 x 2 x 3 table with one thing wrong at a time.
+std::string TableBody(const std::string& strains, const std::string& rows) {
+  return "law = \"tabulated\"\ntemperatures_K = [600.0, 700.0]\n"
+         "strain_rates_per_s = [0.1, 1.0]\nstrains = " +
+         strains + "\nstress_MPa = [\n" + rows + "]\n";
+}
+const std::string kGoodStrains = "[0.0, 0.1, 0.5]";
+const std::string kGoodRows =
+    "  [0.0, 100.0, 90.0],\n  [0.0, 120.0, 110.0],\n  [0.0, 50.0, 45.0],\n  [0.0, 60.0, 55.0],\n";
+
+TEST(MaterialToml, TabulatedReadsTheDocumentedLayout) {
+  const auto law =
+      ParseFlowLawToml("[material.flow_law]\n" + TableBody(kGoodStrains, kGoodRows), "case.toml");
+  const auto& p = std::get<solver::TabulatedFlowParams<double>>(law);
+  // Row 2 is 700 K, 0.1 1/s: its strain-0.1 node, in Pa.
+  EXPECT_EQ(solver::FlowStress(p, 0.1, 0.1, 700.0), 50.0e6);
+  EXPECT_EQ(solver::FlowStress(p, 0.5, 1.0, 600.0), 110.0e6);
+}
+
+TEST(MaterialToml, TabulatedAxisOutOfOrderNamesKeyElementAndValue) {
+  const std::string message = TomlError(TableBody("[0.0, 0.5, 0.1]", kGoodRows));
+  EXPECT_NE(message.find("case.toml:5:22: [material.flow_law] key 'strains[2]' = 0.1; expected "
+                         "a value above strains[1] = 0.5 (the axis must increase)"),
+            std::string::npos)
+      << message;
+  const std::string rate =
+      TomlError("law = \"tabulated\"\ntemperatures_K = [600.0]\nstrain_rates_per_s = [0.0, 1.0]\n");
+  EXPECT_NE(rate.find("key 'strain_rates_per_s[0]' = 0.0; expected strain rates > 0 in 1/s"),
+            std::string::npos)
+      << rate;
+}
+
+TEST(MaterialToml, TabulatedNegativeOrNanStressNamesRowAndValue) {
+  const std::string negative =
+      TomlError(TableBody(kGoodStrains,
+                          "  [0.0, 100.0, 90.0],\n  [0.0, 120.0, 110.0],\n"
+                          "  [0.0, -50.0, 45.0],\n  [0.0, 60.0, 55.0],\n"));
+  EXPECT_NE(negative.find("case.toml:9:9: [material.flow_law] key 'stress_MPa[2][1]' = -50.0; "
+                          "expected a stress >= 0 in MPa (700 K, 0.1 1/s)"),
+            std::string::npos)
+      << negative;
+  const std::string nan = TomlError(TableBody(kGoodStrains,
+                                              "  [0.0, 100.0, nan],\n  [0.0, 120.0, 110.0],\n"
+                                              "  [0.0, 50.0, 45.0],\n  [0.0, 60.0, 55.0],\n"));
+  EXPECT_NE(nan.find("case.toml:7:16: [material.flow_law] key 'stress_MPa[0][2]' = nan; expected a "
+                     "stress >= 0 in MPa (600 K, 0.1 "
+                     "1/s)"),
+            std::string::npos)
+      << nan;
+}
+
+TEST(MaterialToml, TabulatedWrongShapeNamesTheRowsExpected) {
+  const std::string rows = TomlError(TableBody(kGoodStrains, "  [0.0, 100.0, 90.0],\n"));
+  EXPECT_NE(rows.find("case.toml:6:14: [material.flow_law] key 'stress_MPa' has 1 rows; expected "
+                      "an array of 4 rows (one per temperature and strain rate, "
+                      "temperature-major) of 3 stresses >= 0 in MPa (one per strain)"),
+            std::string::npos)
+      << rows;
+  const std::string columns = TomlError(TableBody(kGoodStrains,
+                                                  "  [0.0, 100.0, 90.0],\n  [0.0, 120.0],\n"
+                                                  "  [0.0, 50.0, 45.0],\n  [0.0, 60.0, 55.0],\n"));
+  EXPECT_NE(columns.find("case.toml:8:3: [material.flow_law] key 'stress_MPa[1]' (600 K, 1 1/s) "
+                         "has 2 values; expected an array of 3 stresses in MPa, one per strain"),
+            std::string::npos)
+      << columns;
+  EXPECT_NE(TomlError("law = \"tabulated\"\ntemperatures_K = [600.0]\n"
+                      "strain_rates_per_s = [1.0]\nstrains = [0.0]\n")
+                .find("has no key 'stress_MPa'"),
+            std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Press logs turned back into flow curves (press_log_curve.hpp).
+
+// The measured curve at (temperature_K, rate) interpolated as the shared logs were made: linear
+// in strain along each curve, linear in ln(rate) between the two measured rates around `rate`.
+double MeasuredStress(const std::vector<FlowCurve>& curves, double temperature_K, double rate,
+                      double strain) {
+  const FlowCurve* slower = nullptr;
+  const FlowCurve* faster = nullptr;
+  for (const FlowCurve& c : curves) {
+    if (c.temperature_K != temperature_K) continue;
+    if (c.strain_rate_per_s <= rate && (!slower || c.strain_rate_per_s > slower->strain_rate_per_s))
+      slower = &c;
+    if (c.strain_rate_per_s > rate && (!faster || c.strain_rate_per_s < faster->strain_rate_per_s))
+      faster = &c;
+  }
+  const auto at = [strain](const FlowCurve& c) {
+    const auto& e = c.true_strain;
+    const auto hi =
+        static_cast<std::size_t>(std::upper_bound(e.begin(), e.end(), strain) - e.begin());
+    const double w = (strain - e[hi - 1]) / (e[hi] - e[hi - 1]);
+    return c.true_stress_Pa[hi - 1] + w * (c.true_stress_Pa[hi] - c.true_stress_Pa[hi - 1]);
+  };
+  const double w = std::log(rate / slower->strain_rate_per_s) /
+                   std::log(faster->strain_rate_per_s / slower->strain_rate_per_s);
+  return at(*slower) + w * (at(*faster) - at(*slower));
+}
+
+// The round trip of issue 7's second path: forge-calibrate --press-log on the 673 K log writes a
+// flow-curve CSV that the curve reader takes and that matches the shared 673 K curves at the
+// log's rates (0.1 to 0.2 1/s, between the 0.1 and 1 1/s curves). Measured: mean 0.06 %; 0.24 %
+// at worst from strain 0.01 on; 2.2 % on the first point (strain 0.002, 9 MPa: the 1 um position
+// noise is 2 % of that strain there). Held to 0.2 %, 1 % and 3 %.
+TEST(PressLogCurve, ForgeCalibrateGivesBackThe673KFlowCurves) {
+  const fs::path out = TempDir() / "curve673.csv";
+  ASSERT_EQ(RunCalibrate("--press-log " + kLog673.string() + " --out " + out.string(),
+                         TempDir() / "stderr.txt"),
+            0);
+  const std::vector<FlowCurve> measured = ReadFlowCurves(kCurves);
+  const std::vector<FlowCurve> from_log = ReadFlowCurves(out);  // one-point curves
+  double sum = 0.0, worst = 0.0, worst_past_rise = 0.0, last_strain = 0.0;
+  std::size_t points = 0;
+  for (const FlowCurve& c : from_log) {
+    EXPECT_NEAR(c.temperature_K, 673.15, 1.0);  // 400 C and the thermocouple's 0.2 C noise
+    EXPECT_GT(c.strain_rate_per_s, 0.0999);
+    EXPECT_LT(c.strain_rate_per_s, 0.2001);
+    for (std::size_t i = 0; i < c.true_strain.size(); ++i) {
+      EXPECT_GT(c.true_strain[i], last_strain);
+      last_strain = c.true_strain[i];
+      const double e =
+          std::abs(c.true_stress_Pa[i] /
+                       MeasuredStress(measured, 673.0, c.strain_rate_per_s, c.true_strain[i]) -
+                   1.0);
+      sum += e;
+      worst = std::max(worst, e);
+      if (c.true_strain[i] >= 0.01) worst_past_rise = std::max(worst_past_rise, e);
+      ++points;
+    }
+  }
+  EXPECT_GT(points, 450u);  // 5 s of compression at 100 Hz, from 5 % of the peak load
+  EXPECT_NEAR(last_strain, std::log(2.0), 1.0e-3);  // to 50 % height
+  EXPECT_LT(sum / static_cast<double>(points), 2.0e-3);
+  EXPECT_LT(worst_past_rise, 1.0e-2);
+  EXPECT_LT(worst, 3.0e-2);
+}
+
+// The faulty log's faults are the twin validator's to drop: every point it gives is the clean
+// log's point of the same sample (strain and stress exactly; the rate within 1 %: its fit
+// window loses the dropped samples, 0.55 % next to the dropout), and the samples with a fault
+// give none.
+TEST(PressLogCurve, FaultyLogGivesTheCleanPointsOfItsValidSamples) {
+  const std::vector<PressLogPoint> clean = FlowCurveFromPressLogFile(kLog673, {});
+  const std::vector<PressLogPoint> faulty = FlowCurveFromPressLogFile(kFaulty673, {});
+  std::size_t matched = 0;
+  for (const PressLogPoint& f : faulty) {
+    const auto c = std::find_if(clean.begin(), clean.end(),
+                                [&](const PressLogPoint& p) { return p.time_s == f.time_s; });
+    ASSERT_NE(c, clean.end()) << "t = " << f.time_s;
+    EXPECT_EQ(f.true_strain, c->true_strain) << "t = " << f.time_s;
+    EXPECT_EQ(f.true_stress_Pa, c->true_stress_Pa) << "t = " << f.time_s;
+    EXPECT_EQ(f.temperature_K, c->temperature_K) << "t = " << f.time_s;
+    EXPECT_NEAR(f.strain_rate_per_s / c->strain_rate_per_s, 1.0, 1.0e-2) << "t = " << f.time_s;
+    ++matched;
+  }
+  // 20 thermocouple samples, 2 NaN rams, 3 NaN loads, 15 dropped, glitch, out of order and
+  // duplicate: about 40 of the clean log's 499 points are missing.
+  EXPECT_GT(matched, 440u);
+  EXPECT_LT(matched, clean.size());
+}
+
+TEST(PressLogCurve, LogWithoutCompressionNamesTheFile) {
+  std::vector<twin::PressSample> samples;
+  for (int i = 0; i < 50; ++i) {
+    samples.push_back(
+        {0.01 * i, -1.0e-3 + 2.0e-5 * i, 0.0, 673.15, 673.15, 673.15, twin::kValidAll});
+  }
+  try {
+    FlowCurveFromPressLog(samples, {}, "idle.csv");
+    FAIL() << "no exception";
+  } catch (const PressLogError& e) {
+    EXPECT_NE(std::string(e.what()).find("idle.csv: no sample in the compression window"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(FlowCurveFromPressLogFile(TempDir() / "missing.csv", {}), PressLogError);
+}
+
+TEST(ForgeCalibrate, TabulatedWritesTheTableAndListsTheFilledCurves) {
+  const fs::path out = TempDir() / "table.toml";
+  const fs::path report = TempDir() / "table.json";
+  ASSERT_EQ(RunCalibrate("--curves " + kCurves.string() + " --law tabulated --out " + out.string() +
+                             " --report " + report.string(),
+                         TempDir() / "stderr.txt"),
+            0);
+  EXPECT_EQ(ReadFlowLawToml(out).index(), 3u);  // TabulatedFlowParams
+  std::ostringstream toml;
+  toml << std::ifstream(out).rdbuf();
+  EXPECT_NE(toml.str().find("# not measured, filled: 673 K, 10 1/s: linear in temperature"),
+            std::string::npos);
+  std::ostringstream json;
+  json << std::ifstream(report).rdbuf();
+  EXPECT_NE(json.str().find("\"filled_table_rows\""), std::string::npos);
+}
+
+TEST(ForgeCalibrate, BadPressLogExitsWithStatus2AndNamesLineAndColumn) {
+  const fs::path bad =
+      WriteFile("bad-log.csv",
+                "time_s,ram_position_mm,load_kN,billet_temperature_C,top_die_temperature_C,"
+                "bottom_die_temperature_C\n0.0,-1.0,0.0,400,400,400\n0.01,-0.9,abc,400,400,400\n");
+  const fs::path err = TempDir() / "stderr.txt";
+  EXPECT_EQ(
+      RunCalibrate("--press-log " + bad.string() + " --out " + (TempDir() / "curve.csv").string(),
+                   err),
+      2);
+  std::ostringstream text;
+  text << std::ifstream(err).rdbuf();
+  EXPECT_NE(text.str().find("bad-log.csv:3: column 'load_kN' (3 of 6): value 'abc'"),
+            std::string::npos)
+      << text.str();
+  EXPECT_FALSE(fs::exists(TempDir() / "curve.csv"));
 }
 
 }  // namespace

@@ -345,6 +345,143 @@ TEST(ZenerHollomon, SlopesMatchCentralDifferences) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Tabulated: 2 temperatures x 3 rates x 4 strains, every node value different (no two curves
+// proportional), with a rise from zero stress at strain 0 as measured curves have.
+template <typename S>
+TabulatedFlowParams<S> SampleTable() {
+  TabulatedFlowParams<S> p;
+  p.temperatures = {S(600), S(700)};       // K
+  p.strain_rates = {S(0.1), S(1), S(10)};  // 1/s
+  p.strains = {S(0), S(0.02), S(0.1), S(0.5)};
+  const double mpa[2][3][4] = {{{0, 90, 120, 100}, {0, 110, 150, 130}, {0, 125, 175, 160}},
+                               {{0, 40, 60, 55}, {0, 55, 80, 70}, {0, 65, 100, 95}}};
+  for (const auto& by_rate : mpa)
+    for (const auto& curve : by_rate)
+      for (double v : curve)
+        p.stress.push_back(S(v * 1e6));  // Pa
+  return p;
+}
+
+// The node value of SampleTable<double>() at (temperature i, rate j, strain k), Pa.
+double Node(std::size_t i, std::size_t j, std::size_t k) {
+  const auto p = SampleTable<double>();
+  return p.stress[(i * p.strain_rates.size() + j) * p.strains.size() + k];
+}
+
+template <typename S>
+class TabulatedTyped : public ::testing::Test {};
+TYPED_TEST_SUITE(TabulatedTyped, Scalars);
+
+// Exactly, in float and double: a node's weights are 0 on every axis (ln(r/r_j) = ln 1 = 0).
+TYPED_TEST(TabulatedTyped, HitsItsNodesExactly) {
+  using S = TypeParam;
+  const auto p = SampleTable<S>();
+  for (std::size_t i = 0; i < p.temperatures.size(); ++i)
+    for (std::size_t j = 0; j < p.strain_rates.size(); ++j)
+      for (std::size_t k = 0; k < p.strains.size(); ++k) {
+        EXPECT_EQ(FlowStress(p, p.strains[k], p.strain_rates[j], p.temperatures[i]),
+                  p.stress[(i * p.strain_rates.size() + j) * p.strains.size() + k])
+            << i << " " << j << " " << k;
+      }
+}
+
+// Between nodes: linear in strain, in ln(rate) (the geometric mean of two rates gives the mean
+// of their stresses) and in temperature; a cell's centre gives the mean of its 8 corners.
+TEST(Tabulated, LinearInStrainLnRateAndTemperatureBetweenNodes) {
+  const auto p = SampleTable<double>();
+  // Strain 0.02 + 0.3 (0.1 - 0.02) at 600 K, 1 1/s: 110 + 0.3 (150 - 110) MPa.
+  EXPECT_NEAR(FlowStress(p, 0.044, 1.0, 600.0), 122.0e6, 1e-6);
+  // Rate 10^0.25 between 1 and 10 1/s, at 700 K, strain 0.1: 80 + 0.25 (100 - 80) MPa.
+  EXPECT_NEAR(FlowStress(p, 0.1, std::pow(10.0, 0.25), 700.0), 85.0e6, 1e-6);
+  // 630 K between 600 and 700 K, at 0.1 1/s, strain 0.5: 100 + 0.3 (55 - 100) MPa.
+  EXPECT_NEAR(FlowStress(p, 0.5, 0.1, 630.0), 86.5e6, 1e-6);
+  double mean = 0.0;
+  for (std::size_t i = 0; i < 2; ++i)
+    for (std::size_t j = 1; j < 3; ++j)
+      for (std::size_t k = 1; k < 3; ++k)
+        mean += Node(i, j, k) / 8.0;
+  EXPECT_NEAR(FlowStress(p, 0.06, std::sqrt(10.0), 650.0), mean, 1e-6);
+}
+
+// Points inside cells (off the nodes, where the interpolant has kinks).
+const std::vector<State> kTablePoints = {
+    {0.01, 0.3, 610.0}, {0.05, 2.0, 650.0}, {0.3, 0.2, 690.0}, {0.45, 7.0, 640.0}};
+
+TEST(Tabulated, SlopesMatchCentralDifferences) {
+  ExpectSlopesMatchCentralDifferences(SampleTable<double>(), kTablePoints);
+}
+
+// Outside the table the end values are held, with a zero slope on the clamped argument; the
+// other slopes stay those of the interpolant.
+TEST(Tabulated, ClampsHoldTheEndValuesWithZeroSlope) {
+  const auto p = SampleTable<double>();
+  // Strain beyond the last node, and below the first.
+  EXPECT_EQ(FlowStress(p, 0.9, 1.0, 600.0), Node(0, 1, 3));
+  EXPECT_EQ(FlowStress(p, -0.01, 1.0, 600.0), Node(0, 1, 0));
+  EXPECT_EQ(FlowStressAndSlopes(p, 0.9, 1.0, 600.0).d_stress_d_strain, 0.0);
+  EXPECT_EQ(FlowStressAndSlopes(p, -0.01, 1.0, 600.0).d_stress_d_strain, 0.0);
+  // Rate above the fastest, below the slowest, and 0 (no ln 0 taken).
+  EXPECT_EQ(FlowStress(p, 0.1, 100.0, 700.0), Node(1, 2, 2));
+  EXPECT_EQ(FlowStress(p, 0.1, 0.01, 700.0), Node(1, 0, 2));
+  EXPECT_EQ(FlowStress(p, 0.1, 0.0, 700.0), Node(1, 0, 2));
+  EXPECT_EQ(FlowStressAndSlopes(p, 0.1, 100.0, 700.0).d_stress_d_rate, 0.0);
+  EXPECT_EQ(FlowStressAndSlopes(p, 0.1, 0.0, 700.0).d_stress_d_rate, 0.0);
+  EXPECT_GT(FlowStressAndSlopes(p, 0.05, 0.0, 700.0).d_stress_d_strain, 0.0);
+  // Temperature below the coolest and above the hottest.
+  EXPECT_EQ(FlowStress(p, 0.5, 10.0, 300.0), Node(0, 2, 3));
+  EXPECT_EQ(FlowStress(p, 0.5, 10.0, 900.0), Node(1, 2, 3));
+  EXPECT_EQ(FlowStress(p, 0.3, 3.0, 300.0), FlowStress(p, 0.3, 3.0, 600.0));
+  EXPECT_TRUE(std::isnan(FlowStress(p, std::nan(""), 1.0, 650.0)));
+  EXPECT_TRUE(std::isnan(FlowStress(p, 0.2, 1.0, std::nan(""))));
+}
+
+// Every stress node has an effect: raising it by 10 MPa changes the stress inside each cell it
+// bounds (sampled at the cell centres next to it).
+TEST(Tabulated, EveryNodeChangesTheStressNearIt) {
+  const auto base = SampleTable<double>();
+  const double temperature = 650.0, rate = std::sqrt(10.0) / 10.0;  // centre of (0.1, 1) 1/s
+  for (std::size_t n = 0; n < base.stress.size(); ++n) {
+    auto changed = base;
+    changed.stress[n] += 10.0e6;
+    const std::size_t k = n % base.strains.size();
+    const std::size_t j = (n / base.strains.size()) % base.strain_rates.size();
+    const double strain = k + 1 < base.strains.size()
+                              ? 0.5 * (base.strains[k] + base.strains[k + 1])
+                              : 0.5 * (base.strains[k - 1] + base.strains[k]);
+    const double r = j == 0 ? rate : rate * std::pow(10.0, static_cast<double>(j));
+    EXPECT_GT(std::abs(FlowStress(changed, strain, r, temperature) -
+                       FlowStress(base, strain, r, temperature)),
+              1.0e5)
+        << "node " << n;
+  }
+}
+
+TEST(Tabulated, DispatchedThroughTheFlowLawVariant) {
+  const FlowLaw<double> law = SampleTable<double>();
+  EXPECT_EQ(Evaluate(law, 0.05, 2.0, 650.0), FlowStress(SampleTable<double>(), 0.05, 2.0, 650.0));
+  EXPECT_EQ(EvaluateWithSlopes(law, 0.05, 2.0, 650.0).d_stress_d_rate,
+            FlowStressAndSlopes(SampleTable<double>(), 0.05, 2.0, 650.0).d_stress_d_rate);
+}
+
+// The table's vectors are sized at set-up; looking up and interpolating allocates nothing.
+TEST(Tabulated, EvaluationIsAllocationFree) {
+  const FlowLaw<double> law = SampleTable<double>();
+  const auto table = SampleTable<float>();
+  double sum = 0.0;
+  EXPECT_NO_HEAP_ALLOCATION({
+    for (const State& s : kTablePoints) {
+      sum += Evaluate(law, s.strain, s.rate, s.temperature);
+      sum += EvaluateWithSlopes(law, s.strain, s.rate, s.temperature).d_stress_d_rate;
+      sum += static_cast<double>(FlowStressAndSlopes(table, static_cast<float>(s.strain),
+                                                     static_cast<float>(s.rate),
+                                                     static_cast<float>(s.temperature))
+                                     .d_stress_d_strain);
+    }
+  });
+  EXPECT_TRUE(std::isfinite(sum));
+}
+
+// ---------------------------------------------------------------------------------------------
 TEST(FlowLaw, EvaluateDispatchesToEachLaw) {
   const State s{0.3, 2.0, 673.15};
   const FlowLaw<double> jc = SeedTable1JohnsonCook<double>();

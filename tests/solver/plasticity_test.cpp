@@ -93,12 +93,29 @@ TEST(J2ReturnMapping, UniaxialCompressionFollowsZenerHollomon) {
   ExpectFlowStressFollowsTheLaw(zh);
 }
 
+// A table sampled from a Hensel-Spittel set on a coarse grid, rising from zero stress at strain
+// 0: the flow stress has kinks at every node (strain, rate and temperature), which the
+// safeguarded Newton iteration must cross; CompressMaterialPoint expects convergence every step.
+TEST(J2ReturnMapping, UniaxialCompressionFollowsATabulatedLawAcrossItsKinks) {
+  HenselSpittelParams<double> hs;
+  hs.A = 600e6, hs.m1 = -0.0025, hs.m2 = 0.05, hs.m3 = 0.12, hs.m4 = -0.004, hs.m7 = -0.3;
+  TabulatedFlowParams<double> table;
+  table.temperatures = {550.0, 650.0, 750.0};          // K
+  table.strain_rates = {0.005, 0.05, 0.5, 5.0, 50.0};  // 1/s
+  table.strains = {0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8};
+  for (double T : table.temperatures)
+    for (double rate : table.strain_rates)
+      for (double eps : table.strains)
+        table.stress.push_back(eps == 0.0 ? 0.0 : FlowStress(hs, eps, rate, T));
+  ExpectFlowStressFollowsTheLaw(table);
+}
+
 TEST(J2ReturnMapping, AdiabaticHeatingMatchesPlasticWork) {
   // dT = beta int sigma d(eps) / (rho c), within 1 % (the elastic energy is a small part).
   const double rho_c = 2810.0 * 960.0, rise_expected_factor = 0.9 / rho_c;
   double rise = 0;
-  const auto r = CompressMaterialPoint(SeedTable1JohnsonCook<double>(), 0.7, 1.0, 673.0, 1400,
-                                       &rise, rho_c);
+  const auto r =
+      CompressMaterialPoint(SeedTable1JohnsonCook<double>(), 0.7, 1.0, 673.0, 1400, &rise, rho_c);
   EXPECT_GT(rise, 1.0);
   EXPECT_NEAR(rise / (rise_expected_factor * r.work), 1.0, 1e-2);
 }
@@ -130,9 +147,9 @@ TEST(J2ReturnMapping, SolverBlockMatchesTheMaterialPoint) {
     VelocityConstraint<double, 3> c;
     c.particles = {i};
     c.constrained = {true, true, true};
-    c.velocity = Vec<double, 3>(0.5 * rate * particles.position[i][0],
-                                0.5 * rate * particles.position[i][1],
-                                -rate * particles.position[i][2]);
+    c.velocity =
+        Vec<double, 3>(0.5 * rate * particles.position[i][0], 0.5 * rate * particles.position[i][1],
+                       -rate * particles.position[i][2]);
     solver.AddVelocityConstraint(c);
   }
   PlasticPoint<double> point;
@@ -142,7 +159,8 @@ TEST(J2ReturnMapping, SolverBlockMatchesTheMaterialPoint) {
   for (int s = 0; s < 500; ++s) {
     // Exact F of the drift x += dt v with constant v = L X: F = I + t L.
     const double t = dt * (s + 1);
-    const Mat3<double> F = Eigen::Vector3d(1 + 0.5 * rate * t, 1 + 0.5 * rate * t, 1 - rate * t).asDiagonal();
+    const Mat3<double> F =
+        Eigen::Vector3d(1 + 0.5 * rate * t, 1 + 0.5 * rate * t, 1 - rate * t).asDiagonal();
     expected = J2ReturnMapping(kAluminium, *material.flow_law, F_old, F, 673.0, dt, point);
     F_old = F;
     ASSERT_EQ(solver.Step(dt).status, StepStatus::kOk);
