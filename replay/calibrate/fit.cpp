@@ -571,6 +571,7 @@ FitResult TabulateFlowCurves(const std::vector<FlowCurve>& curves, const FitOpti
   r.method = method.str();
   r.law = std::move(table.law);
   r.table_rows = std::move(table.rows);
+  r.table_rate_order_fixes = table.rate_order_fixes;
   return r;
 }
 

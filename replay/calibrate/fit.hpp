@@ -86,10 +86,11 @@ struct FitResult {
   std::vector<CurveError> curves;           // one per input curve, in input order
   double mean_abs_rel_error{};              // 1, over all fitted points
   double worst_curve_mean_abs_rel_error{};  // 1, the largest per-curve mean
-  int lm_status{};                       // Eigen LevenbergMarquardtSpace::Status of the final run
-  int function_evaluations{};            // of the final Levenberg-Marquardt run
-  std::string method;                    // how the start point was found and what was held fixed
-  std::vector<FlowTableRow> table_rows;  // kTabulated: how each row was obtained; else empty
+  int lm_status{};                         // Eigen LevenbergMarquardtSpace::Status of the final run
+  int function_evaluations{};              // of the final Levenberg-Marquardt run
+  std::string method;                      // how the start point was found and what was held fixed
+  std::vector<FlowTableRow> table_rows;    // kTabulated: how each row was obtained; else empty
+  std::size_t table_rate_order_fixes = 0;  // kTabulated: nodes pooled to rise with rate, 1
 };
 
 // Calibrates `kind` on `curves`. Throws std::invalid_argument when the curves cannot determine

@@ -69,6 +69,45 @@ std::vector<double> Blend(const std::vector<double>& a, const std::vector<double
 
 }  // namespace
 
+// Hot flow stress rises with the strain rate. Digitised curves can cross where they climb the
+// elastic rise (at 573 K, 0.009 strain: 99.9 MPa at 0.1 1/s, 32.4 MPa at 1 1/s), and a table
+// that softens with rate makes the model's flow unstable: a particle that speeds up gets weaker
+// and speeds up more (negative viscosity), and the mass-scaled billet rings at tens of per cent
+// of the load. So at every (temperature, strain) node the stresses over the rates are replaced
+// by their least-squares non-decreasing fit (pool-adjacent-violators, equal weights); nodes
+// already in order are left exactly as they are. Returns the number of nodes changed.
+std::size_t MakeNonDecreasingInRate(solver::TabulatedFlowParams<double>& p) {
+  const std::size_t n_t = p.temperatures.size(), n_r = p.strain_rates.size();
+  const std::size_t n_e = p.strains.size();
+  std::size_t changed = 0;
+  std::vector<double> value(n_r), weight(n_r);
+  std::vector<std::size_t> count(n_r);
+  for (std::size_t i = 0; i < n_t; ++i) {
+    for (std::size_t k = 0; k < n_e; ++k) {
+      auto at = [&](std::size_t j) -> double& { return p.stress[(i * n_r + j) * n_e + k]; };
+      std::size_t blocks = 0;  // pool adjacent violators: blocks of (mean, size)
+      for (std::size_t j = 0; j < n_r; ++j) {
+        value[blocks] = at(j), weight[blocks] = 1.0, count[blocks] = 1, ++blocks;
+        while (blocks > 1 && value[blocks - 2] > value[blocks - 1]) {
+          const double w = weight[blocks - 2] + weight[blocks - 1];
+          value[blocks - 2] =
+              (weight[blocks - 2] * value[blocks - 2] + weight[blocks - 1] * value[blocks - 1]) / w;
+          weight[blocks - 2] = w, count[blocks - 2] += count[blocks - 1], --blocks;
+        }
+      }
+      std::size_t j = 0;
+      for (std::size_t b = 0; b < blocks; ++b) {
+        for (std::size_t c = 0; c < count[b]; ++c, ++j) {
+          if (count[b] == 1) continue;  // in order: untouched
+          at(j) = TableStress(value[b]);
+          ++changed;
+        }
+      }
+    }
+  }
+  return changed;
+}
+
 FlowTable BuildFlowTable(const std::vector<FlowCurve>& curves, const FlowTableOptions& options) {
   if (curves.empty()) throw std::invalid_argument("no flow curves; expected at least one");
   if (!(options.strain_step > 0.0 && options.strain_step <= 0.5)) {
@@ -159,6 +198,7 @@ FlowTable BuildFlowTable(const std::vector<FlowCurve>& curves, const FlowTableOp
       table.rows.push_back(info);
     }
   }
+  if (options.non_decreasing_in_rate) table.rate_order_fixes = MakeNonDecreasingInRate(p);
   return table;
 }
 

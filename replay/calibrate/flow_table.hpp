@@ -28,6 +28,9 @@
 // 5-29 %. The fills are listed in the calibration's header. Neither shared press log needs a
 // filled curve (673 K at 0.1-0.2 1/s, 573 K at 1-2 1/s).
 //
+// Then, at every (temperature, strain) node, the stresses over the rates are made non-decreasing
+// (their least-squares monotone fit, pool-adjacent-violators): see BuildFlowTable.
+//
 // Every stress is a decimal of 1e-4 MPa turned into Pa exactly as the TOML reader does it
 // (solver/sim/material_toml.hpp), so the table built here is bit for bit what its file gives back.
 #pragma once
@@ -42,6 +45,9 @@ namespace forgetwin::replay {
 
 struct FlowTableOptions {
   double strain_step{0.01};  // 1, node spacing above strain 0.05 (a quarter of it below)
+  // Pool the stresses at each (temperature, strain) node so that they do not fall with the rate
+  // (BuildFlowTable). Off only to test the resampling and the fills on their own.
+  bool non_decreasing_in_rate{true};
 };
 
 // How one (temperature, rate) row of the table was obtained.
@@ -55,6 +61,9 @@ struct FlowTableRow {
 struct FlowTable {
   solver::TabulatedFlowParams<double> law;
   std::vector<FlowTableRow> rows;  // in the table's row order (temperature-major)
+  // Nodes whose stresses were pooled so that the stress does not fall with the strain rate
+  // (see BuildFlowTable), 1.
+  std::size_t rate_order_fixes = 0;
 };
 
 // Builds the table. Throws std::invalid_argument when the curves cannot give one: no curve, a

@@ -65,6 +65,10 @@ std::string ErrorTable(const FitResult& fit) {
   }
   t << "all points: mean " << std::setprecision(2) << 100.0 * fit.mean_abs_rel_error
     << " %; worst curve mean " << 100.0 * fit.worst_curve_mean_abs_rel_error << " %\n";
+  if (fit.kind == LawKind::kTabulated) {
+    t << "nodes pooled so that the stress does not fall with the strain rate: "
+      << fit.table_rate_order_fixes << " (the curves cross in the elastic rise)\n";
+  }
   for (const FlowTableRow& row : fit.table_rows) {
     if (row.measured) continue;
     t << std::defaultfloat << std::setprecision(6) << "not measured, filled: " << row.temperature_K
@@ -123,7 +127,8 @@ nlohmann::json Report(const Arguments& a, const FitResult& fit) {
           {"mean_abs_rel_error_percent", 100.0 * fit.mean_abs_rel_error},
           {"worst_curve_mean_abs_rel_error_percent", 100.0 * fit.worst_curve_mean_abs_rel_error},
           {"curves", curves},
-          {"filled_table_rows", filled}};
+          {"filled_table_rows", filled},
+          {"table_nodes_pooled_to_rise_with_rate", fit.table_rate_order_fixes}};
 }
 
 void WriteText(const std::string& path, const std::string& text) {

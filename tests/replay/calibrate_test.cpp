@@ -311,17 +311,43 @@ TEST(CalibrationOf7075, CommittedMaterialFilesReproduceTheFigures) {
 // ---------------------------------------------------------------------------------------------
 // The tabulated law (flow_table.hpp): the shared curves on a 4 x 4 x 106 grid.
 
-// Against the measured points (strain >= 0.02) only the resampling on the strain grid remains:
-// measured 0.06 % at worst per curve, 2.6 % at worst on one point (the end of the rise); held
-// to 0.1 % and 3 %.
+// Without the pooling in rate, against the measured points (strain >= 0.02) only the resampling
+// on the strain grid remains: measured 0.06 % at worst per curve, 2.6 % at worst on one point
+// (the end of the rise); held to 0.1 % and 3 %. With it (the default, FitFlowLaw's table), the
+// 573 K curves, which cross each other, move: 0.49 / 1.77 / 1.91 % mean at 0.1 / 1 / 10 1/s
+// (22 % at worst on one point); every other curve stays within the resampling error.
 TEST(FlowTable, MeasuredCurvesComeBackWithinTheResamplingError) {
-  const FitResult table = FitFlowLaw(LawKind::kTabulated, ReadFlowCurves(kCurves), FitOptions{});
-  ASSERT_EQ(table.curves.size(), 13u);
-  for (const CurveError& e : table.curves) {
+  const std::vector<FlowCurve> curves = ReadFlowCurves(kCurves);
+  const FlowTable table = BuildFlowTable(curves, FlowTableOptions{.non_decreasing_in_rate = false});
+  const std::vector<CurveError> errors = CurveErrors(table.law, curves, 0.02);
+  ASSERT_EQ(errors.size(), 13u);
+  for (const CurveError& e : errors) {
     EXPECT_LT(e.mean_abs_rel_error, 1.0e-3) << e.temperature_K << " K, " << e.strain_rate_per_s;
     EXPECT_LT(e.max_abs_rel_error, 3.0e-2) << e.temperature_K << " K, " << e.strain_rate_per_s;
   }
-  EXPECT_LT(table.mean_abs_rel_error, 5.0e-4);
+  const FitResult pooled = FitFlowLaw(LawKind::kTabulated, curves, FitOptions{});
+  for (const CurveError& e : pooled.curves) {
+    const double mean = e.temperature_K == 573.0 ? 2.0e-2 : 1.0e-3;
+    EXPECT_LT(e.mean_abs_rel_error, mean) << e.temperature_K << " K, " << e.strain_rate_per_s;
+  }
+}
+
+// A table whose stress falls with the strain rate makes the model's flow unstable (it rang at
+// +55/-22 % of the load on the 573 K log): after the pooling the stress never falls with the
+// rate, at any node; 177 nodes of the shared curves were out of order.
+TEST(FlowTable, StressNeverFallsWithTheStrainRate) {
+  const FlowTable table = BuildFlowTable(ReadFlowCurves(kCurves), FlowTableOptions{});
+  const solver::TabulatedFlowParams<double>& p = table.law;
+  const std::size_t n_r = p.strain_rates.size(), n_e = p.strains.size();
+  for (std::size_t i = 0; i < p.temperatures.size(); ++i) {
+    for (std::size_t j = 1; j < n_r; ++j) {
+      for (std::size_t k = 0; k < n_e; ++k) {
+        ASSERT_GE(p.stress[(i * n_r + j) * n_e + k], p.stress[(i * n_r + j - 1) * n_e + k])
+            << p.temperatures[i] << " K, " << p.strain_rates[j] << " 1/s, strain " << p.strains[k];
+      }
+    }
+  }
+  EXPECT_EQ(table.rate_order_fixes, 177u);
 }
 
 // 13 of 16 (T, rate) pairs are measured; 623 K and 723 K at 1 1/s lie between measured rates
@@ -329,7 +355,8 @@ TEST(FlowTable, MeasuredCurvesComeBackWithinTheResamplingError) {
 // between measured temperatures (rule 2: the mean of the 623 K and 723 K rows). Within 1e-4
 // MPa, the rounding of a table stress.
 TEST(FlowTable, FillsTheMissingCurvesFromTheirMeasuredNeighbours) {
-  const FlowTable table = BuildFlowTable(ReadFlowCurves(kCurves), FlowTableOptions{});
+  const FlowTable table =
+      BuildFlowTable(ReadFlowCurves(kCurves), FlowTableOptions{.non_decreasing_in_rate = false});
   const solver::TabulatedFlowParams<double>& p = table.law;
   ASSERT_EQ(p.temperatures, (std::vector<double>{573.0, 623.0, 673.0, 723.0}));
   ASSERT_EQ(p.strain_rates, (std::vector<double>{0.01, 0.1, 1.0, 10.0}));

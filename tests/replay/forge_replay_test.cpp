@@ -118,9 +118,11 @@ TEST(ReplayAccuracy, CalibratedCaseWithinFivePercentOn573KLog) {
 }
 
 // Issue 7's 5 % with the tabulated law (cases/materials/7075-as-cast-tabulated.toml: the flow
-// curves themselves, which is what the log was made from). Measured 0.30 % (the 499 samples of
-// the window; the largest errors, 5-11 % low, on the first 0.01 of strain, where the table rises
-// from zero stress and the model's elastic strain lags the log's); the issue's 5 % is asserted.
+// curves themselves, which is what the log was made from, pooled so that the stress does not fall
+// with the rate). Measured 0.68 % (the 499 samples of the window; 0.30 % before the pooling,
+// which moves the 0.1 1/s curve where the curves cross; the largest errors on the first 0.01 of
+// strain, where the table rises from zero stress and the model's elastic strain lags the log's);
+// the issue's 5 % is asserted.
 TEST(ReplayAccuracy, TabulatedCaseWithinFivePercentOn673KLog) {
   const Accuracy a = ComputeAccuracy(Replay(kTabulated673, kLog673));
   Report("673 K, tabulated", a);
@@ -128,8 +130,9 @@ TEST(ReplayAccuracy, TabulatedCaseWithinFivePercentOn673KLog) {
   EXPECT_LE(a.mean_abs_rel_error, 0.05);
 }
 
-// The same at 573 K, 25.4 mm/s: measured 1.6 % (0.7 % past strain 0.03; the model's load rings
-// by up to +55/-22 % over the steep first 0.02 of strain at this speed).
+// The same at 573 K, 25.4 mm/s: measured 1.98 %, rms 2.23 kN, the load smooth. Before the table
+// was pooled to rise with the rate, 1.59 % and rms 3.43 kN: the crossing 573 K curves made the
+// flow rate-softening and the load rang by +55/-22 % over the first 0.02 of strain.
 TEST(ReplayAccuracy, TabulatedCaseWithinFivePercentOn573KLog) {
   const Accuracy a = ComputeAccuracy(Replay(kTabulated573, kLog573));
   Report("573 K, tabulated", a);
