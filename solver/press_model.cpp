@@ -67,13 +67,55 @@ SolverConfig<S> ScaledSolverConfig(const PressConfig<S>& c) {
   return solver;
 }
 
+const char* FormulationName(Formulation f) {
+  return f == Formulation::kTotalLagrangian ? "total-lagrangian" : "updated-lagrangian";
+}
+
 }  // namespace
 
-template <typename S, int Dim>
-PressModel<S, Dim>::PressModel(const PressConfig<S>& config)
-    : config_(config),
+// The combinations a formulation does not support, named by their case keys
+// (solver/sim/case.hpp); the case reader reports them first, with the file and line.
+template <typename S, int Dim, typename Solver>
+const PressConfig<S>& PressModel<S, Dim, Solver>::Validated(const PressConfig<S>& config) {
+  if (config.formulation != kFormulation) {
+    throw std::invalid_argument(std::string("press: solver.formulation = \"") +
+                                FormulationName(config.formulation) + "\" given to the " +
+                                FormulationName(kFormulation) + " press model");
+  }
+  if constexpr (!kTotalLagrangian) {
+    const std::string with = " is not supported with solver.formulation = \"updated-lagrangian\"";
+    if (config.dies.contact == DieContact::kSymmetryPlane) {
+      throw std::invalid_argument("press: dies.contact = \"symmetry-plane\"" + with +
+                                  " (penalty contact only: contact = \"penalty\")");
+    }
+    if (config.billet.model == BilletModel::kQuarter3D) {
+      throw std::invalid_argument("press: billet.model = \"quarter-3d\" (symmetry planes)" + with);
+    }
+    if (config.thermal.enabled) {
+      throw std::invalid_argument("press: heat (the [thermal] table)" + with);
+    }
+  }
+  return config;
+}
+
+template <typename S, int Dim, typename Solver>
+auto PressModel<S, Dim, Solver>::SolverConfigOf(const PressConfig<S>& config) -> SolverSettings {
+  if constexpr (kTotalLagrangian) {
+    return ScaledSolverConfig(config);
+  } else {
+    UlsphConfig<S> c = UlsphConfigFrom(ScaledSolverConfig(config));
+    c.artificial_stress = config.updated_lagrangian.artificial_stress;
+    c.neighbour_capacity_factor = config.updated_lagrangian.neighbour_capacity_factor;
+    c.cell_capacity_factor = config.updated_lagrangian.cell_capacity_factor;
+    return c;
+  }
+}
+
+template <typename S, int Dim, typename Solver>
+PressModel<S, Dim, Solver>::PressModel(const PressConfig<S>& config)
+    : config_(Validated(config)),
       particles_(MakeBillet<S, Dim>(config.billet, config.dies.contact)),
-      solver_(particles_, config.material, ScaledSolverConfig(config)),
+      solver_(particles_, config.material, SolverConfigOf(config)),
       dies_(config.dies, particles_.geometry, particles_.position, particles_.spacing,
             config.material.youngs_modulus) {
   if (!(config.max_ram_speed > S(0))) {
@@ -94,14 +136,22 @@ PressModel<S, Dim>::PressModel(const PressConfig<S>& config)
   release_stiffness_ = S(4) * lame.p_wave() * face / particles_.spacing;
   // 2 zeta omega with zeta = 1/2 and omega = 2 pi / (4 H0 / c), the first axial mode.
   release_damping_ = Pi<S>() * solver_.WaveSpeed() / (S(2) * config.billet.DieGap());
+  neighbours_ = FindInitialNeighbours<S, Dim>(
+      particles_.position,
+      KernelSupportFactor<S>() * config.solver.kernel.h_over_dx * particles_.spacing);
   if (config.thermal.enabled) SetUpHeat();
   Reset(config.initial_temperature);
 }
 
 // Surface faces of the lattice (solver/thermal.hpp): free faces convect to the air, the faces on
 // the die planes (normal +-e_z on a symmetry-plane die) conduct to the dies.
-template <typename S, int Dim>
-void PressModel<S, Dim>::SetUpHeat() {
+template <typename S, int Dim, typename Solver>
+void PressModel<S, Dim, Solver>::SetUpHeat() {
+  if constexpr (kTotalLagrangian) SetUpHeatOnReferenceModel();
+}
+
+template <typename S, int Dim, typename Solver>
+void PressModel<S, Dim, Solver>::SetUpHeatOnReferenceModel() requires(kTotalLagrangian) {
   constexpr int z = Dim - 1;
   heat_ = std::make_unique<HeatConduction<S, Dim>>(solver_.model(), config_.thermal.material,
                                                    config_.thermal.config);
@@ -152,20 +202,20 @@ void PressModel<S, Dim>::SetUpHeat() {
   SetDieTemperatures(config_.thermal.top_die_temperature, config_.thermal.bottom_die_temperature);
 }
 
-template <typename S, int Dim>
-void PressModel<S, Dim>::SetDieTemperatures(S top, S bottom) {
+template <typename S, int Dim, typename Solver>
+void PressModel<S, Dim, Solver>::SetDieTemperatures(S top, S bottom) {
   if (!heat_) return;
   for (std::size_t i = 0; i < die_face_.size(); ++i) {
     heat_->contact_temperature()[i] = die_face_[i] > 0 ? top : bottom;
   }
 }
 
-template <typename S, int Dim>
-void PressModel<S, Dim>::Reset(S billet_temperature) {
+template <typename S, int Dim, typename Solver>
+void PressModel<S, Dim, Solver>::Reset(S billet_temperature) {
   std::fill(heat_accumulated_.begin(), heat_accumulated_.end(), S(0));
   top_plane_ = config_.billet.DieGap();
   released_ = false;
-  solver_.SetTopPlane(top_plane_, S(0));
+  if constexpr (kTotalLagrangian) solver_.SetTopPlane(top_plane_, S(0));
   solver_.ResetToReference(billet_temperature);
   stroke_ = S(0);
   die_velocity_ = S(0);
@@ -174,15 +224,22 @@ void PressModel<S, Dim>::Reset(S billet_temperature) {
 
 // Contact with the two flat dies (solver/die_contact.hpp). With symmetry-plane dies the image
 // forces are the normal forces (already in the internal forces) and the dies add friction.
-template <typename S, int Dim>
-void PressModel<S, Dim>::AddContactForces(const State<S, Dim>& state,
-                                          std::vector<Vec<S, Dim>>& forces) {
+template <typename S, int Dim, typename Solver>
+void PressModel<S, Dim, Solver>::AddContactForces(const State<S, Dim>& state,
+                                                  std::vector<Vec<S, Dim>>& forces) {
   auto mass = [this](std::size_t i) { return solver_.mass(i); };
   if (config_.dies.contact == DieContact::kPenalty) {
     loads_ = dies_.AddPenaltyForces(config_.billet.DieGap() - stroke_, dt_, state.x, state.v, mass,
                                     forces);
     return;
   }
+  if constexpr (kTotalLagrangian) AddFrictionOnSymmetryPlanes(state, forces);
+}
+
+template <typename S, int Dim, typename Solver>
+void PressModel<S, Dim, Solver>::AddFrictionOnSymmetryPlanes(
+    const State<S, Dim>& state, std::vector<Vec<S, Dim>>& forces) requires(kTotalLagrangian) {
+  auto mass = [this](std::size_t i) { return solver_.mass(i); };
   auto images = [this](std::size_t i, S& n_top, S& n_bottom) {
     n_top = solver_.TopPlaneForce(i);
     n_bottom = solver_.BottomPlaneForce(i);
@@ -205,13 +262,13 @@ void PressModel<S, Dim>::AddContactForces(const State<S, Dim>& state,
 // billet puts it, z + load / k per step (k, release_stiffness_, is stiffer than the billet's
 // response, so this relaxes to zero load without overshoot), except that the die face, when
 // lower, pushes it down. In compression the load is positive and the die always wins.
-template <typename S, int Dim>
-S PressModel<S, Dim>::ReleasedTopPlane(S die) const {
+template <typename S, int Dim, typename Solver>
+S PressModel<S, Dim, Solver>::ReleasedTopPlane(S die) const {
   return std::min(die, top_plane_ + loads_.top / release_stiffness_);
 }
 
-template <typename S, int Dim>
-StepReport PressModel<S, Dim>::AdvanceTo(S t_end, S stroke_end) {
+template <typename S, int Dim, typename Solver>
+StepReport PressModel<S, Dim, Solver>::AdvanceTo(S t_end, S stroke_end) {
   StepReport report;
   const S t0 = solver_.state().time;
   if (!(t_end > t0)) return report;
@@ -225,7 +282,7 @@ StepReport PressModel<S, Dim>::AdvanceTo(S t_end, S stroke_end) {
     const S die = config_.billet.DieGap() - stroke_;
     const S plane =
         config_.dies.contact == DieContact::kSymmetryPlane ? ReleasedTopPlane(die) : die;
-    solver_.SetTopPlane(plane, (plane - top_plane_) / dt);
+    if constexpr (kTotalLagrangian) solver_.SetTopPlane(plane, (plane - top_plane_) / dt);
     top_plane_ = plane;
     released_ = plane < die;
     report = solver_.Step(dt, [this](const State<S, Dim>& st, std::vector<Vec<S, Dim>>& f) {
@@ -253,10 +310,10 @@ StepReport PressModel<S, Dim>::AdvanceTo(S t_end, S stroke_end) {
   return report;
 }
 
-template <typename S, int Dim>
-PressOutputs<S> PressModel<S, Dim>::Outputs() const {
+template <typename S, int Dim, typename Solver>
+PressOutputs<S> PressModel<S, Dim, Solver>::Outputs() const {
   const auto& st = solver_.state();
-  const auto& m = solver_.model();
+  const auto& m = particles_;
   PressOutputs<S> out;
   out.time = st.time;
   out.stroke = stroke_;
@@ -286,11 +343,13 @@ PressOutputs<S> PressModel<S, Dim>::Outputs() const {
 // makes slow (tens of ms) and loud (tens of kN). It starts instead in the homogeneous upsetting
 // flow the die is about to impose: v_z = -v_die z / H0 and, incompressible, a radial
 // v_die r / (2 H0). (Not for the lateral test, whose flow is not homogeneous.)
-template <typename S, int Dim>
-void PressModel<S, Dim>::StartInHomogeneousFlow() {
+template <typename S, int Dim, typename Solver>
+void PressModel<S, Dim, Solver>::StartInHomogeneousFlow() {
   if (config_.billet.model == BilletModel::kLateral3D || die_velocity_ == S(0)) return;
   const S rate = die_velocity_ / config_.billet.height;  // [1/s]
-  solver_.SetTopPlane(config_.billet.height - stroke_, -die_velocity_);
+  if constexpr (kTotalLagrangian) {
+    solver_.SetTopPlane(config_.billet.height - stroke_, -die_velocity_);
+  }
   solver_.SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
                           [rate](const Vec<S, Dim>& X) {
                             Vec<S, Dim> v = (S(0.5) * rate) * X;
@@ -299,28 +358,18 @@ void PressModel<S, Dim>::StartInHomogeneousFlow() {
                           });
 }
 
-template <typename S, int Dim>
-S PressModel<S, Dim>::MaxNearestNeighbourRatio() const {
-  const auto& m = solver_.model();
-  const auto& x = solver_.state().x;
-  S worst = S(0);
-  for (std::size_t i = 0; i < m.size(); ++i) {
-    S current = std::numeric_limits<S>::max(), initial = std::numeric_limits<S>::max();
-    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
-      if (m.pair_sign[p] != Vec<S, Dim>::Ones() || m.pair_offset_unit[p] != Vec<S, Dim>::Zero()) {
-        continue;  // images are not neighbours
-      }
-      current = std::min(current, (x[static_cast<std::size_t>(m.pair_j[p])] - x[i]).norm());
-      initial = std::min(initial, m.pair_dX[p].norm());
-    }
-    if (initial < std::numeric_limits<S>::max()) worst = std::max(worst, current / initial);
-  }
-  return worst;
+template <typename S, int Dim, typename Solver>
+NeighbourhoodMetrics<S> PressModel<S, Dim, Solver>::Neighbourhood() const {
+  return MeasureNeighbourhood<S, Dim>(
+      particles_.position, solver_.state().x, neighbours_,
+      KernelSupportFactor<S>() * config_.solver.kernel.h_over_dx * particles_.spacing);
 }
 
 template class PressModel<float, 2>;
 template class PressModel<float, 3>;
 template class PressModel<double, 2>;
 template class PressModel<double, 3>;
+template class PressModel<float, 3, UlsphSolver<float, 3>>;
+template class PressModel<double, 3, UlsphSolver<double, 3>>;
 
 }  // namespace forgetwin::solver

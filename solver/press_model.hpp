@@ -6,15 +6,24 @@
 // AdvanceTo).
 //
 // The billet axis is z (the last coordinate): axisymmetric (r, z), or 3-D (x, y, z).
+//
+// Two formulations (issue 8), chosen by the solver type: PressModel<S, Dim> runs the
+// total-Lagrangian solver (tlsph.hpp), PressModel<S, 3, UlsphSolver<S, 3>> the classical
+// updated-Lagrangian one (ulsph.hpp) on the same billet, dies, material and mass scaling. The
+// updated-Lagrangian model supports 3-D billets with penalty dies and no heat (the constructor
+// rejects the rest, naming the case key).
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <type_traits>
 #include <vector>
 
 #include "solver/die_contact.hpp"
+#include "solver/neighbour_metrics.hpp"
 #include "solver/thermal.hpp"
 #include "solver/tlsph.hpp"
+#include "solver/ulsph.hpp"
 
 namespace forgetwin::solver {
 
@@ -47,12 +56,29 @@ struct PressThermal {
   S bottom_die_temperature = S(673.15);  // [K]
 };
 
+enum class Formulation : std::uint8_t {
+  kTotalLagrangian,    // tlsph.hpp (default)
+  kUpdatedLagrangian,  // ulsph.hpp: classical SPH in the current configuration
+};
+
+// The updated-Lagrangian solver's own settings (UlsphConfig, ulsph.hpp); the settings the two
+// formulations share come from PressConfig::solver (its hourglass control is total-Lagrangian
+// only).
+template <typename S>
+struct UpdatedLagrangianOptions {
+  S artificial_stress = S(0);          // GMS epsilon [-], 0 = off
+  S neighbour_capacity_factor = S(2);  // [-] >= 1
+  S cell_capacity_factor = S(8);       // [-] >= 1
+};
+
 template <typename S>
 struct PressConfig {
   BilletConfig<S> billet;
   DieConfig<S> dies;
   Material<S> material;
+  Formulation formulation = Formulation::kTotalLagrangian;
   SolverConfig<S> solver;
+  UpdatedLagrangianOptions<S> updated_lagrangian;  // read with kUpdatedLagrangian only
   PressThermal<S> thermal;
   S initial_temperature = S(673.15);  // billet [K]
   // Quasi-static mass scaling: the density is scaled so that the dilatational wave speed is this
@@ -79,13 +105,20 @@ struct PressOutputs {
   S true_stress = S(0);          // load / (A0 H0 / H) [Pa], uniform-deformation convention
 };
 
-template <typename S, int Dim>
+template <typename S, int Dim, typename Solver = TlsphSolver<S, Dim>>
 class PressModel {
  public:
+  static constexpr bool kTotalLagrangian = std::is_same_v<Solver, TlsphSolver<S, Dim>>;
+  static_assert(kTotalLagrangian || std::is_same_v<Solver, UlsphSolver<S, Dim>>,
+                "PressModel runs TlsphSolver or UlsphSolver");
+  static constexpr int kDim = Dim;
+  static constexpr Formulation kFormulation =
+      kTotalLagrangian ? Formulation::kTotalLagrangian : Formulation::kUpdatedLagrangian;
+
   explicit PressModel(const PressConfig<S>& config);
 
-  const TlsphSolver<S, Dim>& solver() const { return solver_; }
-  TlsphSolver<S, Dim>& solver() { return solver_; }
+  const Solver& solver() const { return solver_; }
+  Solver& solver() { return solver_; }
   const PressConfig<S>& config() const { return config_; }
   const ReferenceParticles<S, Dim>& particles() const { return particles_; }
   S time_step() const { return dt_; }
@@ -106,17 +139,28 @@ class PressModel {
   void Reset(S billet_temperature);
 
   PressOutputs<S> Outputs() const;
-  // Numerical fracture check (seed 6.2): the largest ratio over particles of the current to the
-  // initial nearest-neighbour distance [-] (1 for a rigid motion; large where particles part).
-  S MaxNearestNeighbourRatio() const;
+  // Numerical fracture and clustering (seed 6.2; solver/neighbour_metrics.hpp) against the
+  // neighbours within the support radius 2h at the start. Allocation-free.
+  NeighbourhoodMetrics<S> Neighbourhood() const;
+  // Its largest ratio over particles of the current to the initial nearest-neighbour distance
+  // [-] (1 for a rigid motion; large where particles part).
+  S MaxNearestNeighbourRatio() const { return Neighbourhood().max_nearest_ratio; }
 
  private:
   void AddContactForces(const State<S, Dim>& state, std::vector<Vec<S, Dim>>& forces);
+  // Members that need the total-Lagrangian reference model (symmetry-plane images, heat on the
+  // reference configuration): constrained, so the updated-Lagrangian instantiation omits them.
+  void AddFrictionOnSymmetryPlanes(const State<S, Dim>& state,
+                                   std::vector<Vec<S, Dim>>& forces) requires(kTotalLagrangian);
   S ReleasedTopPlane(S die) const;
+
+  static const PressConfig<S>& Validated(const PressConfig<S>& config);
+  using SolverSettings = std::conditional_t<kTotalLagrangian, SolverConfig<S>, UlsphConfig<S>>;
+  static SolverSettings SolverConfigOf(const PressConfig<S>& config);
 
   PressConfig<S> config_;
   ReferenceParticles<S, Dim> particles_;
-  TlsphSolver<S, Dim> solver_;
+  Solver solver_;
   S dt_ = S(0);
   S symmetry_factor_ = S(1);
   S stroke_ = S(0);
@@ -129,6 +173,7 @@ class PressModel {
   bool released_ = false;       // the top die has let go of the billet
   FlatDies<S, Dim> dies_;
   DieLoads<S> loads_;
+  InitialNeighbours neighbours_;  // within 2h at the start, for Neighbourhood()
   // Heat: the conduction solver, which particle faces touch which die, and the plastic heat
   // accumulated over the current interval [J/m^3 of reference volume].
   std::unique_ptr<HeatConduction<S, Dim>> heat_;
@@ -137,6 +182,7 @@ class PressModel {
   std::vector<S> heat_source_;  // mean source over the interval [W/m^3]
   ThermalReport thermal_report_;
   void SetUpHeat();
+  void SetUpHeatOnReferenceModel() requires(kTotalLagrangian);
   void StartInHomogeneousFlow();
 };
 
@@ -145,9 +191,15 @@ class PressModel {
 template <typename S, int Dim>
 ReferenceParticles<S, Dim> MakeBillet(const BilletConfig<S>& billet, DieContact contact);
 
+// The updated-Lagrangian press model (3-D only).
+template <typename S>
+using UlsphPressModel = PressModel<S, 3, UlsphSolver<S, 3>>;
+
 extern template class PressModel<float, 2>;
 extern template class PressModel<float, 3>;
 extern template class PressModel<double, 2>;
 extern template class PressModel<double, 3>;
+extern template class PressModel<float, 3, UlsphSolver<float, 3>>;
+extern template class PressModel<double, 3, UlsphSolver<double, 3>>;
 
 }  // namespace forgetwin::solver

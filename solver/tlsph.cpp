@@ -13,6 +13,8 @@ const char* ToString(StepStatus status) {
     case StepStatus::kJacobianOutOfRange: return "det F out of range";
     case StepStatus::kConstitutiveFailure: return "constitutive update did not converge";
     case StepStatus::kThermalFailure: return "thermal step failed";
+    case StepStatus::kNeighbourCapacityExceeded: return "neighbour capacity exceeded";
+    case StepStatus::kCellCapacityExceeded: return "cell capacity exceeded";
   }
   return "unknown";
 }

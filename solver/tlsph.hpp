@@ -58,6 +58,8 @@ enum class StepStatus : std::uint8_t {
   kJacobianOutOfRange,  // det F left [min_jacobian, max_jacobian]
   kConstitutiveFailure,  // the constitutive update did not converge
   kThermalFailure,       // the thermal step failed (press model: see its thermal report)
+  kNeighbourCapacityExceeded,  // updated-Lagrangian: a particle has more neighbours than sized
+  kCellCapacityExceeded,       // updated-Lagrangian: the body's bounding box needs more cells
 };
 
 const char* ToString(StepStatus status);

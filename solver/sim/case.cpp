@@ -325,8 +325,57 @@ void ReadMaterial(const Section& s, const CaseText& file, const std::filesystem:
   }
 }
 
+// [solver]. The updated-Lagrangian formulation (solver/ulsph.hpp) has its own keys and no
+// hourglass control; each formulation rejects the other's keys (they would have no effect), and
+// the updated-Lagrangian one the billets and dies it does not support, at the formulation key.
 void ReadSolver(const Section& s, solver::PressConfig<double>& press) {
   auto& sc = press.solver;
+  if (s.Choice("formulation", {"total-lagrangian", "updated-lagrangian"}).value_or("") ==
+      "updated-lagrangian") {
+    press.formulation = solver::Formulation::kUpdatedLagrangian;
+  }
+  const bool ul = press.formulation == solver::Formulation::kUpdatedLagrangian;
+  if (ul) {
+    const std::string with = " (the updated-Lagrangian solver supports ";
+    if (press.dies.contact == solver::DieContact::kSymmetryPlane) {
+      s.Bad(*s.Node("formulation"), "formulation",
+            "\"total-lagrangian\" with dies.contact = \"symmetry-plane\"" + with +
+                "penalty dies only: [dies] contact = \"penalty\")");
+    }
+    if (press.billet.model == solver::BilletModel::kAxisymmetric ||
+        press.billet.model == solver::BilletModel::kQuarter3D) {
+      s.Bad(*s.Node("formulation"), "formulation",
+            "\"total-lagrangian\" with billet.model = \"" +
+                std::string(BilletModelName(press.billet.model)) + "\"" + with +
+                "\"full-3d\" and \"lateral-3d\" only)");
+    }
+  }
+  // A key of the other formulation: rejected where it stands.
+  auto only = [&](std::string_view key, bool allowed, const char* formulation) {
+    if (const toml::node* n = s.Node(key); n && !allowed) {
+      s.Bad(*n, key, "no " + std::string(key) + " unless formulation = \"" + formulation + "\"");
+    }
+  };
+  only("hourglass_coefficient", !ul, "total-lagrangian");
+  for (std::string_view key :
+       {"artificial_stress", "neighbour_capacity_factor", "cell_capacity_factor"}) {
+    only(key, ul, "updated-lagrangian");
+  }
+  auto& ulo = press.updated_lagrangian;
+  ulo.artificial_stress = s.OptionalNumber(
+                               "artificial_stress", [](double v) { return v >= 0.0 && v <= 1.0; },
+                               "an artificial stress epsilon in [0, 1]")
+                              .value_or(ulo.artificial_stress);
+  ulo.neighbour_capacity_factor =
+      s.OptionalNumber(
+           "neighbour_capacity_factor", [](double v) { return v >= 1.0 && v <= 100.0; },
+           "a capacity factor in [1, 100]")
+          .value_or(ulo.neighbour_capacity_factor);
+  ulo.cell_capacity_factor =
+      s.OptionalNumber(
+           "cell_capacity_factor", [](double v) { return v >= 1.0 && v <= 1.0e4; },
+           "a capacity factor in [1, 1e4]")
+          .value_or(ulo.cell_capacity_factor);
   const auto kernel = s.Choice("kernel", {"wendland-c2", "cubic-b-spline"});
   if (kernel == "cubic-b-spline") sc.kernel.type = solver::KernelType::kCubicBSpline;
   sc.kernel.h_over_dx = s.OptionalNumber(
@@ -420,6 +469,11 @@ void ReadRun(const Section& s, double height, RunSettings& r) {
 
 }  // namespace
 
+std::string_view FormulationName(solver::Formulation formulation) {
+  return formulation == solver::Formulation::kUpdatedLagrangian ? "updated-lagrangian"
+                                                                : "total-lagrangian";
+}
+
 std::string_view BilletModelName(solver::BilletModel model) {
   switch (model) {
     case solver::BilletModel::kFull3D:
@@ -471,12 +525,18 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                file, base_dir, c);
   if (const toml::table* t = TableOf(root, "solver", false, file)) {
     ReadSolver(Section(*t, "solver", file,
-                       {"kernel", "h_over_dx", "cfl", "hourglass_coefficient", "viscosity_linear",
-                        "viscosity_quadratic", "min_jacobian", "max_jacobian",
-                        "wave_speed_over_ram_speed"}),
+                       {"formulation", "kernel", "h_over_dx", "cfl", "hourglass_coefficient",
+                        "viscosity_linear", "viscosity_quadratic", "min_jacobian", "max_jacobian",
+                        "wave_speed_over_ram_speed", "artificial_stress",
+                        "neighbour_capacity_factor", "cell_capacity_factor"}),
                c.press);
   }
   if (const toml::table* t = TableOf(root, "thermal", false, file)) {
+    if (c.press.formulation == solver::Formulation::kUpdatedLagrangian) {
+      throw CaseError(At(source_name, t->source()) +
+                      "[thermal]: heat is not supported with solver.formulation = "
+                      "\"updated-lagrangian\"; expected no [thermal] table (isothermal)");
+    }
     ReadThermal(
         Section(*t, "thermal", file,
                 {"conductivity_W_per_m_K", "specific_heat_J_per_kg_K", "taylor_quinney",

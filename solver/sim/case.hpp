@@ -28,15 +28,23 @@
 //   elastic_law = "neo-hookean" | "st-venant-kirchhoff"
 //
 //   [solver]                         # optional; defaults of solver/tlsph.hpp
+//   formulation = "total-lagrangian" # or "updated-lagrangian": classical SPH (solver/ulsph.hpp),
+//                                    #   3-D billets (not quarter-3d), contact = "penalty" and no
+//                                    #   [thermal] table only
 //   kernel = "wendland-c2" | "cubic-b-spline"
 //   h_over_dx = 1.2                  # smoothing length over lattice spacing [-]
 //   cfl = 0.3                        # dt = cfl h / c [-]
-//   hourglass_coefficient = 0.1      # [-]
+//   hourglass_coefficient = 0.1      # [-], total-lagrangian only
 //   viscosity_linear = 0.0           # Monaghan alpha [-]
 //   viscosity_quadratic = 0.0        # Monaghan beta [-]
 //   min_jacobian = 0.05              # det F below this stops the run [-]
 //   max_jacobian = 20.0              # det F above this stops the run [-]
 //   wave_speed_over_ram_speed = 200  # quasi-static mass scaling target, 0 = none [-]
+//   artificial_stress = 0.0          # updated-lagrangian only: Monaghan's epsilon in [0, 1] [-]
+//   neighbour_capacity_factor = 2.0  # updated-lagrangian only: neighbours per particle, times
+//                                    #   the largest initial count, in [1, 100] [-]
+//   cell_capacity_factor = 8.0       # updated-lagrangian only: cells, times the initial
+//                                    #   bounding box's, in [1, 1e4] [-]
 //
 //   [run]
 //   ram_speed_mm_per_s = 2.54        # constant top-die speed [mm/s]
@@ -93,5 +101,8 @@ Case ParseCase(std::string_view text, const std::string& source_name,
 
 // Name of a billet model as written in a case file.
 std::string_view BilletModelName(solver::BilletModel model);
+
+// Name of a formulation as written in a case file.
+std::string_view FormulationName(solver::Formulation formulation);
 
 }  // namespace forgetwin::sim

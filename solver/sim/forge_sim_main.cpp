@@ -73,9 +73,10 @@ class Progress {
 
 void PrintSummary(const Case& c, const RunSummary& s, const std::filesystem::path& out,
                   double wall_s) {
-  std::printf("case %s: %s billet, %zu particles, time step %.4g s, mass scaling %.4g\n",
+  std::printf("case %s: %s billet, %s, %zu particles, time step %.4g s, mass scaling %.4g\n",
               c.name.c_str(), std::string(BilletModelName(c.press.billet.model)).c_str(),
-              s.particles, s.time_step, s.mass_scaling);
+              std::string(FormulationName(s.formulation)).c_str(), s.particles, s.time_step,
+              s.mass_scaling);
   if (s.reached_half_height) {
     std::printf("load at 50 %% height reduction: %.4f kN\n", s.load_at_half_height * 1e-3);
   } else {
@@ -88,6 +89,10 @@ void PrintSummary(const Case& c, const RunSummary& s, const std::filesystem::pat
               s.last.true_stress * 1e-6);
   std::printf("largest current / initial nearest-neighbour distance: %.3f (1 = no parting)\n",
               s.max_neighbour_ratio);
+  std::printf(
+      "smallest: %.3f (clumping below 1); largest bond stretch: %.3f; most particles "
+      "that lost half their neighbours: %d\n",
+      s.min_neighbour_ratio, s.max_bond_stretch, s.particles_lost_half);
   std::printf("press time %.4g s in wall time %.3f s: real-time factor %.3g\n", s.last.time, wall_s,
               wall_s > 0 ? s.last.time / wall_s : INFINITY);
   std::printf("wrote %s (%lld rows) and %s (%lld snapshots)\n",
@@ -133,7 +138,9 @@ int Run(const std::string& case_path, std::string out_dir) {
 int main(int argc, char** argv) {
   std::string case_path, out_dir;
   CLI::App app{
-      "Run a press case: a billet upset between two flat dies by total-Lagrangian SPH.\n"
+      "Run a press case: a billet upset between two flat dies by total-Lagrangian SPH, or by\n"
+      "classical updated-Lagrangian SPH when the case says [solver] formulation =\n"
+      "\"updated-lagrangian\".\n"
       "Writes DIR/history.csv (one row per output interval: time_s, stroke_mm, load_kN, ...),\n"
       "DIR/particles.pvd and DIR/particles/*.vtu (particle snapshots for ParaView: displacement,\n"
       "velocity, plastic strain, temperature, von Mises stress), and prints the load at 50 %\n"

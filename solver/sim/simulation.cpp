@@ -75,10 +75,17 @@ class Schedule {
   double end_, half_, tolerance_;
 };
 
-template <int Dim>
+void Track(const solver::NeighbourhoodMetrics<double>& m, RunSummary& summary) {
+  summary.max_neighbour_ratio = std::max(summary.max_neighbour_ratio, m.max_nearest_ratio);
+  summary.min_neighbour_ratio = std::min(summary.min_neighbour_ratio, m.min_nearest_ratio);
+  summary.max_bond_stretch = std::max(summary.max_bond_stretch, m.max_bond_stretch);
+  summary.particles_lost_half = std::max(summary.particles_lost_half, m.particles_lost_half);
+}
+
+template <typename Model>
 RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
                const ProgressCallback& progress) {
-  solver::PressModel<double, Dim> model(c.press);
+  Model model(c.press);
   std::filesystem::create_directories(out_dir / "particles");
   HistoryWriter history(out_dir / "history.csv");
   PvdCollection pvd;
@@ -87,6 +94,7 @@ RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
   summary.mass_scaling = model.solver().config().mass_scaling;
   summary.time_step = model.time_step();
   summary.particles = model.particles().size();
+  summary.formulation = Model::kFormulation;
   const double height = c.press.billet.DieGap();
   const Schedule schedule(c.run, 0.5 * height / c.run.ram_speed);
 
@@ -98,7 +106,8 @@ RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
     pvd.Write(out_dir / "particles.pvd");
   };
   summary.last = model.Outputs();
-  summary.max_neighbour_ratio = model.MaxNearestNeighbourRatio();
+  summary.max_neighbour_ratio = 0;
+  Track(model.Neighbourhood(), summary);
   history.Row(summary.last);
   snapshot(0.0);
   double t = 0.0;
@@ -106,10 +115,7 @@ RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
     t = schedule.Next(t);
     summary.report = model.AdvanceTo(t, schedule.Stroke(t));
     summary.last = model.Outputs();
-    if (schedule.IsOutput(t)) {
-      summary.max_neighbour_ratio =
-          std::max(summary.max_neighbour_ratio, model.MaxNearestNeighbourRatio());
-    }
+    if (schedule.IsOutput(t)) Track(model.Neighbourhood(), summary);
     const bool failed = summary.report.status != solver::StepStatus::kOk;
     if (failed || schedule.IsOutput(t)) history.Row(summary.last);
     // A non-finite state would not read back as VTK; any other failure state is worth a look.
@@ -166,9 +172,9 @@ void HistoryWriter::Row(const solver::PressOutputs<double>& o) {
   ++rows_;
 }
 
-template <int Dim>
-void WriteSnapshot(const solver::PressModel<double, Dim>& model,
-                   const std::filesystem::path& path) {
+template <typename Model>
+void WriteSnapshot(const Model& model, const std::filesystem::path& path) {
+  constexpr int Dim = Model::kDim;
   const auto& st = model.solver().state();
   const auto& X = model.particles().position;
   const std::size_t n = X.size();
@@ -188,15 +194,23 @@ void WriteSnapshot(const solver::PressModel<double, Dim>& model,
   WriteVtu(path, points, {u, v, eps, temp, vm});
 }
 
-template void WriteSnapshot<2>(const solver::PressModel<double, 2>&, const std::filesystem::path&);
-template void WriteSnapshot<3>(const solver::PressModel<double, 3>&, const std::filesystem::path&);
+template void WriteSnapshot(const solver::PressModel<double, 2>&, const std::filesystem::path&);
+template void WriteSnapshot(const solver::PressModel<double, 3>&, const std::filesystem::path&);
+template void WriteSnapshot(const solver::UlsphPressModel<double>&, const std::filesystem::path&);
 
 RunSummary RunCase(const Case& c, const std::filesystem::path& out_dir,
                    const ProgressCallback& progress) {
-  if (c.press.billet.model == solver::BilletModel::kAxisymmetric) {
-    return Run<2>(c, out_dir, progress);
+  const bool axisymmetric = c.press.billet.model == solver::BilletModel::kAxisymmetric;
+  if (c.press.formulation == solver::Formulation::kUpdatedLagrangian) {
+    if (axisymmetric) {
+      throw std::invalid_argument(
+          "billet.model = \"axisymmetric\" is not supported with solver.formulation = "
+          "\"updated-lagrangian\"");
+    }
+    return Run<solver::UlsphPressModel<double>>(c, out_dir, progress);
   }
-  return Run<3>(c, out_dir, progress);
+  if (axisymmetric) return Run<solver::PressModel<double, 2>>(c, out_dir, progress);
+  return Run<solver::PressModel<double, 3>>(c, out_dir, progress);
 }
 
 }  // namespace forgetwin::sim

@@ -42,8 +42,9 @@ class HistoryWriter {
 
 // The particles of a model as VTK point data: positions as 3-D points ((r, z) -> (r, 0, z) in
 // axisymmetry), displacement, velocity, plastic strain, temperature and von Mises stress.
-template <int Dim>
-void WriteSnapshot(const solver::PressModel<double, Dim>& model, const std::filesystem::path& path);
+// Model: solver::PressModel<double, 2>, <double, 3> or solver::UlsphPressModel<double>.
+template <typename Model>
+void WriteSnapshot(const Model& model, const std::filesystem::path& path);
 
 struct RunSummary {
   solver::StepReport report;          // kOk unless the solver stopped the run
@@ -54,16 +55,22 @@ struct RunSummary {
   double mass_scaling = 1;            // density factor the press model chose [-]
   double time_step = 0;               // solver step [s]
   std::size_t particles = 0;
-  double max_neighbour_ratio = 1;  // largest current / initial nearest-neighbour distance [-]
-  std::int64_t rows = 0;       // history rows written
-  std::int64_t snapshots = 0;  // .vtu files written
+  solver::Formulation formulation = solver::Formulation::kTotalLagrangian;
+  // Numerical fracture and clustering over the output times (solver/neighbour_metrics.hpp):
+  double max_neighbour_ratio = 1;        // largest current / initial nearest-neighbour distance [-]
+  double min_neighbour_ratio = 1;        // smallest one [-]
+  double max_bond_stretch = 1;           // largest stretch of an initial nearest-neighbour bond [-]
+  std::int32_t particles_lost_half = 0;  // most particles that had lost half their neighbours
+  std::int64_t rows = 0;                 // history rows written
+  std::int64_t snapshots = 0;            // .vtu files written
 };
 
 // Called after every advance with the current outputs; `fraction` of the run done in [0, 1].
 using ProgressCallback =
     std::function<void(const solver::PressOutputs<double>& outputs, double fraction)>;
 
-// Builds the press model of the case (2-D axisymmetric or 3-D by billet.model), runs it and
+// Builds the press model of the case (2-D axisymmetric or 3-D by billet.model; total- or
+// updated-Lagrangian by solver.formulation), runs it and
 // writes the outputs into `out_dir` (created). Throws std::invalid_argument when the model
 // rejects the configuration and std::runtime_error when an output cannot be written; a solver
 // failure is returned in RunSummary::report (the outputs up to it are on disk).

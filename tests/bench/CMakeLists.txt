@@ -10,3 +10,10 @@ forgetwin_add_benchmark(NAME bench_thermal SOURCES thermal_bench.cpp LIBS ft_sol
 forgetwin_add_benchmark(NAME bench_press SOURCES press_bench.cpp LIBS ft_case
   SMOKE_ARGS --benchmark_filter=Axisymmetric --benchmark_min_time=0.001)
 target_compile_definitions(bench_press PRIVATE FORGETWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The seed's Table 2: its lateral compression for the same steps in the total- and the
+# updated-Lagrangian press model (issue 8); steps_per_second is the figure.
+forgetwin_add_benchmark(NAME bench_formulations SOURCES bench_formulations.cpp LIBS ft_case
+  SMOKE_ARGS --benchmark_filter=/3/)
+target_compile_definitions(bench_formulations PRIVATE
+  FORGETWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -9,6 +9,14 @@ forgetwin_add_test(NAME test_reference_model SOURCES reference_model_test.cpp LI
 # The total-Lagrangian solver: conservation, energy, oscillating plate, axisymmetry (issue 3).
 forgetwin_add_test(NAME test_tlsph SOURCES tlsph_test.cpp LIBS ft_solver LABELS verification)
 
+# The classical updated-Lagrangian solver beside the total-Lagrangian one: patch test, momentum,
+# vibration against TL, capacities, determinism, tensile instability (issue 8).
+forgetwin_add_test(NAME test_ulsph SOURCES ulsph_test.cpp LIBS ft_solver LABELS verification)
+
+# Nearest-neighbour metrics of numerical fracture and clustering (issue 8).
+forgetwin_add_test(NAME test_neighbour_metrics SOURCES neighbour_metrics_test.cpp LIBS ft_solver
+  LABELS unit)
+
 # J2 thermo-viscoplastic return mapping against the flow laws; adiabatic heating (issue 4).
 forgetwin_add_test(NAME test_plasticity SOURCES plasticity_test.cpp LIBS ft_solver LABELS verification)
 

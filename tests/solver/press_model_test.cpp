@@ -315,3 +315,95 @@ TEST(PressModelHeat, CoupledStepWithCvodeMakesNoHeapAllocation) {
 
 }  // namespace
 }  // namespace forgetwin::solver
+
+// ---- the updated-Lagrangian press model (issue 8) ----
+
+namespace forgetwin::solver {
+namespace {
+
+PressConfig<double> UpdatedLagrangian(PressConfig<double> c) {
+  c.formulation = Formulation::kUpdatedLagrangian;
+  c.billet.model = BilletModel::kFull3D;
+  c.dies.contact = DieContact::kPenalty;
+  c.solver.kernel.h_over_dx = 1.05;
+  return c;
+}
+
+TEST(PressModelUpdatedLagrangian, RejectsWhatItDoesNotSupportNamingTheCaseKey) {
+  auto expect_throw = [](auto make, const std::string& text) {
+    try {
+      make();
+      ADD_FAILURE() << "expected std::invalid_argument mentioning '" << text << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  const auto good = UpdatedLagrangian(PerfectlyPlasticBillet(3));
+  auto planes = good;
+  planes.dies.contact = DieContact::kSymmetryPlane;
+  expect_throw([&] { UlsphPressModel<double> p(planes); },
+               "dies.contact = \"symmetry-plane\" is not supported with solver.formulation = "
+               "\"updated-lagrangian\"");
+  auto heat = good;
+  heat.thermal.enabled = true;
+  expect_throw([&] { UlsphPressModel<double> p(heat); }, "heat (the [thermal] table)");
+  auto quarter = good;
+  quarter.billet.model = BilletModel::kQuarter3D;
+  expect_throw([&] { UlsphPressModel<double> p(quarter); }, "billet.model = \"quarter-3d\"");
+  expect_throw([&] { PressModel<double, 3> p(good); },
+               "solver.formulation = \"updated-lagrangian\" given to the total-lagrangian press "
+               "model");
+  auto tl = good;
+  tl.formulation = Formulation::kTotalLagrangian;
+  expect_throw([&] { UlsphPressModel<double> p(tl); },
+               "solver.formulation = \"total-lagrangian\" given to the updated-lagrangian press "
+               "model");
+}
+
+// Frictionless upsetting between penalty dies of a full 3-D billet (4 across the radius),
+// elastic-perfectly plastic at 50 MPa, in both formulations: the load against sigma_y A0 H0 / H
+// at 10 and 30 % height reduction [relative errors].
+template <typename Model>
+std::vector<double> PenaltyUpsettingErrors() {
+  auto config = UpdatedLagrangian(PerfectlyPlasticBillet(4));
+  if (Model::kTotalLagrangian) config.formulation = Formulation::kTotalLagrangian;
+  Model press(config);
+  std::vector<double> errors;
+  for (double reduction : {0.1, 0.3}) {
+    EXPECT_EQ(press.AdvanceTo(reduction * kHeight / kRamSpeed, reduction * kHeight).status,
+              StepStatus::kOk);
+    const double expected = 50e6 * M_PI * 12.7e-3 * 12.7e-3 / (1 - reduction);
+    errors.push_back(press.Outputs().load_top / expected - 1);
+  }
+  return errors;
+}
+
+TEST(PressModelUpdatedLagrangian, PenaltyUpsettingFollowsTheFlowStress) {
+  // The updated-Lagrangian model reads the same flow law through its own return mapping: its
+  // load is sigma_y A0 H0 / H within 12 % at this coarse resolution. Measured at 10 / 30 %:
+  // UL -10.4 / -5.6 %, TL +14.6 / +19.9 % (penalty dies, unlike the exact symmetry planes, are
+  // a first-layer error in both, of opposite signs); at 6 across UL -4.4 / +0.4 %,
+  // TL +9.2 / +12.6 %.
+  const auto tl = PenaltyUpsettingErrors<PressModel<double, 3>>();
+  const auto ul = PenaltyUpsettingErrors<UlsphPressModel<double>>();
+  for (std::size_t k = 0; k < tl.size(); ++k) {
+    std::printf("penalty upsetting at %s %%: load error TL %+.2f %%, UL %+.2f %%\n",
+                k == 0 ? "10" : "30", 100 * tl[k], 100 * ul[k]);
+    EXPECT_LT(std::abs(ul[k]), 0.12);
+  }
+}
+
+TEST(PressModelUpdatedLagrangian, ResetRepeatsTheStrokeWithoutAllocating) {
+  UlsphPressModel<double> press(UpdatedLagrangian(PerfectlyPlasticBillet(3)));
+  press.AdvanceTo(1.0, kRamSpeed * 1.0);
+  const auto first = OutputBytes(press.Outputs());
+  {
+    test::HeapGuard guard;
+    press.Reset(673.15);
+    press.AdvanceTo(1.0, kRamSpeed * 1.0);
+  }
+  EXPECT_EQ(OutputBytes(press.Outputs()), first);
+}
+
+}  // namespace
+}  // namespace forgetwin::solver

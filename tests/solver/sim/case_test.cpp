@@ -254,3 +254,89 @@ TEST(ReadCaseThermal, WithoutTheTableTheBilletIsIsothermal) {
 
 }  // namespace
 }  // namespace forgetwin::sim
+
+namespace forgetwin::sim {
+namespace {
+
+// [solver] formulation (issue 8): the updated-Lagrangian solver, its own keys, and what it does
+// not support, each named at its key.
+const std::string kLateral =
+    "[billet]\n"                              // 1
+    "model = \"lateral-3d\"\n"                // 2
+    "radius_mm = 12.7\n"                      // 3
+    "height_mm = 25.4\n"                      // 4
+    "particles_across_radius = 3\n"           // 5
+    "initial_temperature_C = 400.0\n"         // 6
+    "[dies]\n"                                // 7
+    "contact = \"penalty\"\n"                 // 8
+    "[material]\n"                            // 9
+    "density_kg_per_m3 = 2810.0\n"            // 10
+    "youngs_modulus_GPa = 70.0\n"             // 11
+    "poisson_ratio = 0.33\n"                  // 12
+    "[solver]\n"                              // 13
+    "formulation = \"updated-lagrangian\"\n"  // 14
+    "artificial_stress = 0.3\n"               // 15
+    "[run]\n"                                 // 16
+    "ram_speed_mm_per_s = 30.0\n"             // 17
+    "end_reduction_percent = 10.0\n"          // 18
+    "output_interval_s = 0.01\n";             // 19
+
+TEST(ReadCaseFormulation, DefaultIsTotalLagrangianAndTheSeedCasesSayWhichTheyUse) {
+  EXPECT_EQ(ParseCase(kGood, "case.toml", kCases).press.formulation,
+            solver::Formulation::kTotalLagrangian);
+  EXPECT_EQ(ReadCase(kCases / "lateral-30mm_s-table1.toml").press.formulation,
+            solver::Formulation::kTotalLagrangian);
+  const Case ul = ReadCase(kCases / "lateral-30mm_s-table1-updated-lagrangian.toml");
+  EXPECT_EQ(ul.press.formulation, solver::Formulation::kUpdatedLagrangian);
+  EXPECT_EQ(ul.press.updated_lagrangian.artificial_stress, 0.0);
+  EXPECT_EQ(FormulationName(ul.press.formulation), "updated-lagrangian");
+}
+
+TEST(ReadCaseFormulation, UpdatedLagrangianKeysReadIntoItsOptions) {
+  const Case c = ParseCase(Replace(kLateral, "artificial_stress = 0.3\n",
+                                   "artificial_stress = 0.3\nneighbour_capacity_factor = 3\n"
+                                   "cell_capacity_factor = 16\n"),
+                           "case.toml", kCases);
+  EXPECT_EQ(c.press.updated_lagrangian.artificial_stress, 0.3);
+  EXPECT_EQ(c.press.updated_lagrangian.neighbour_capacity_factor, 3.0);
+  EXPECT_EQ(c.press.updated_lagrangian.cell_capacity_factor, 16.0);
+}
+
+TEST(ReadCaseFormulation, UnknownFormulationIsNamedWithTheChoices) {
+  EXPECT_EQ(ErrorOf(Replace(kLateral, "formulation = \"updated-lagrangian\"",
+                            "formulation = \"eulerian\"")),
+            "case.toml:14:15: solver.formulation = \"eulerian\"; expected one of "
+            "\"total-lagrangian\", \"updated-lagrangian\"");
+}
+
+TEST(ReadCaseFormulation, EachFormulationRejectsTheOthersKeys) {
+  EXPECT_EQ(ErrorOf(Replace(kLateral, "artificial_stress = 0.3", "hourglass_coefficient = 0.1")),
+            "case.toml:15:25: solver.hourglass_coefficient = 0.1; expected no "
+            "hourglass_coefficient unless formulation = \"total-lagrangian\"");
+  EXPECT_EQ(ErrorOf(Replace(kLateral, "formulation = \"updated-lagrangian\"",
+                            "formulation = \"total-lagrangian\"")),
+            "case.toml:15:21: solver.artificial_stress = 0.3; expected no artificial_stress "
+            "unless formulation = \"updated-lagrangian\"");
+}
+
+TEST(ReadCaseFormulation, UpdatedLagrangianRejectsSymmetryPlanesAxisymmetryAndHeat) {
+  const std::string planes =
+      ErrorOf(Replace(kLateral, "contact = \"penalty\"", "contact = \"symmetry-plane\""));
+  EXPECT_NE(planes.find("case.toml:14:15: solver.formulation = \"updated-lagrangian\"; expected "
+                        "\"total-lagrangian\" with dies.contact = \"symmetry-plane\""),
+            std::string::npos)
+      << planes;
+  const std::string axi =
+      ErrorOf(Replace(kLateral, "model = \"lateral-3d\"", "model = \"axisymmetric\""));
+  EXPECT_NE(axi.find("with billet.model = \"axisymmetric\""), std::string::npos) << axi;
+  const std::string heat = ErrorOf(kLateral +
+                                   "[thermal]\nconductivity_W_per_m_K = 150.0\n"
+                                   "specific_heat_J_per_kg_K = 960.0\n");
+  EXPECT_NE(heat.find("case.toml:20:1: [thermal]: heat is not supported with solver.formulation "
+                      "= \"updated-lagrangian\""),
+            std::string::npos)
+      << heat;
+}
+
+}  // namespace
+}  // namespace forgetwin::sim

@@ -174,5 +174,63 @@ TEST(ForgeSimLong, SeedLateralCaseHasNoNumericalFracture) {
   EXPECT_LT(rows.back()[6], 1e-2 * rows.back()[7]) << "kinetic_J against internal_J";
 }
 
+// The updated-Lagrangian formulation (issue 8) end to end: a coarse lateral billet (3 across the
+// radius, cubic lattice) to 10 % of its diameter; the summary names the formulation.
+TEST(ForgeSim, UpdatedLagrangianLateralCaseRunsAndSaysSo) {
+  const fs::path dir = TempDir();
+  std::string text = Read(fs::path(FORGETWIN_SOURCE_DIR) / "cases" /
+                          "lateral-30mm_s-table1-updated-lagrangian.toml");
+  for (const std::string& line :
+       {std::string("lattice = \"hexagonal\""), std::string("hexagonal_spacing_mm = 1.49"),
+        std::string("layers = 21")}) {
+    const auto at = text.find(line);
+    ASSERT_NE(at, std::string::npos) << line;
+    text.replace(at, line.size(), line == "layers = 21" ? "particles_across_radius = 3" : "");
+  }
+  const auto end = text.find("end_stroke_mm = 12.7");
+  ASSERT_NE(end, std::string::npos);
+  text.replace(end, 20, "end_stroke_mm = 2.54");
+  std::ofstream(dir / "ul.toml") << text;
+  ASSERT_EQ(RunForgeSim((dir / "ul.toml").string() + " --out " + (dir / "out").string(), dir), 0)
+      << Read(dir / "stderr.txt");
+  const std::string out = Read(dir / "stdout.txt");
+  EXPECT_NE(out.find("lateral-3d billet, updated-lagrangian, 192 particles"), std::string::npos)
+      << out;
+  std::string header;
+  const auto rows = Rows(Read(dir / "out" / "history.csv"), header);
+  ASSERT_GT(rows.size(), 2u);
+  EXPECT_NEAR(rows.back()[1], 2.54, 1e-9);  // stroke [mm]
+  EXPECT_GT(rows.back()[2], 0.0);           // load [kN]
+}
+
+// The seed's lateral compression in classical updated-Lagrangian SPH, its case file beside the
+// total-Lagrangian one (same 5313 particles, dies, material, time step): the bulging faces
+// fracture and clump numerically (seed Figure 5) where the total-Lagrangian run stays ordered
+// (ForgeSimLong.SeedLateralCaseHasNoNumericalFracture: ratio 1.15, smallest 0.73, bond stretch
+// 1.45, no particle lost half its neighbours). Measured here: ratio 1.575, smallest 0.297, bond
+// stretch 3.16, 192 particles lost half their neighbours; 80 s against 33 s in release.
+TEST(ForgeSimLong, SeedLateralCaseInUpdatedLagrangianFracturesNumerically) {
+  const fs::path dir = TempDir();
+  const std::string lateral =
+      std::string(FORGETWIN_SOURCE_DIR) + "/cases/lateral-30mm_s-table1-updated-lagrangian.toml";
+  ASSERT_EQ(RunForgeSim(lateral + " --out " + (dir / "out").string(), dir), 0)
+      << Read(dir / "stderr.txt");
+  const std::string out = Read(dir / "stdout.txt");
+  EXPECT_NE(out.find("updated-lagrangian, 5313 particles"), std::string::npos) << out;
+  auto number_after = [&](const std::string& label) {
+    const auto at = out.find(label);
+    EXPECT_NE(at, std::string::npos) << label << " in " << out;
+    return at == std::string::npos ? 0.0 : std::stod(out.substr(at + label.size()));
+  };
+  const double ratio = number_after("nearest-neighbour distance: ");
+  const double bond = number_after("largest bond stretch: ");
+  const double lost = number_after("lost half their neighbours: ");
+  std::printf(
+      "lateral, updated-Lagrangian: ratio %.3f, bond stretch %.3f, %g particles lost half\n", ratio,
+      bond, lost);
+  EXPECT_GT(lost, 50);
+  EXPECT_GT(bond, 2.0);
+}
+
 }  // namespace
 }  // namespace forgetwin::sim
