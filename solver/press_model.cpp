@@ -152,6 +152,12 @@ void PressModel<S, Dim, Solver>::SetUpHeat() {
 
 template <typename S, int Dim, typename Solver>
 void PressModel<S, Dim, Solver>::SetUpHeatOnReferenceModel() requires(kTotalLagrangian) {
+  if (config_.billet.hexagonal_spacing > S(0)) {
+    // FindSurfaceFaces reads the faces of a cubic lattice's cells.
+    throw std::invalid_argument(
+        "press: heat (the [thermal] table) needs the cubic lattice; billet.lattice = "
+        "\"hexagonal\" has no cell faces for the die contact and the air");
+  }
   constexpr int z = Dim - 1;
   heat_ = std::make_unique<HeatConduction<S, Dim>>(solver_.model(), config_.thermal.material,
                                                    config_.thermal.config);

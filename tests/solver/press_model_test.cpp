@@ -59,6 +59,19 @@ TEST(PressModel, ResetStartsTheNextBilletFromTheReferenceStateWithoutAllocating)
   EXPECT_EQ(OutputBytes(press.Outputs()), first);
 }
 
+TEST(PressModel, RejectsHeatOnTheHexagonalLattice) {
+  auto config = PerfectlyPlasticBillet(4);
+  config.billet.model = BilletModel::kFull3D;
+  config.billet.hexagonal_spacing = 3.0e-3, config.billet.layers = 8;
+  config.thermal.enabled = true;
+  try {
+    PressModel<double, 3> press(config);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("needs the cubic lattice"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PressModel, RejectsAnOutOfRangeFrictionCoefficientNamingIt) {
   auto config = PerfectlyPlasticBillet(4);
   config.dies.friction_coefficient = -0.1;
