@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "solver/diagnostics.hpp"
+
 namespace forgetwin::solver {
 
 const char* ToString(StepStatus status) {
@@ -278,9 +280,7 @@ void TlsphSolver<S, Dim>::ApplyConstraints() {
 
 template <typename S, int Dim>
 S TlsphSolver<S, Dim>::KineticEnergy() const {
-  S e = S(0);
-  for (std::size_t i = 0; i < size(); ++i) e += S(0.5) * mass_[i] * state_.v[i].squaredNorm();
-  return e;
+  return KineticEnergyOf<S, Dim>(mass_, state_.v);
 }
 
 template <typename S, int Dim>
@@ -294,35 +294,22 @@ S TlsphSolver<S, Dim>::StrainEnergy() const {
 
 template <typename S, int Dim>
 S TlsphSolver<S, Dim>::WorkEnergy() const {
-  S e = S(0);
-  for (std::size_t i = 0; i < size(); ++i) e += model_.volume[i] * state_.work_density[i];
-  return e;
+  return VolumeIntegral(model_.volume, state_.work_density);
 }
 
 template <typename S, int Dim>
 S TlsphSolver<S, Dim>::PlasticWork() const {
-  S e = S(0);
-  for (std::size_t i = 0; i < size(); ++i) e += model_.volume[i] * state_.plastic_work[i];
-  return e;
+  return VolumeIntegral(model_.volume, state_.plastic_work);
 }
 
 template <typename S, int Dim>
 Vec<S, Dim> TlsphSolver<S, Dim>::LinearMomentum() const {
-  Vec<S, Dim> p = Vec<S, Dim>::Zero();
-  for (std::size_t i = 0; i < size(); ++i) p += mass_[i] * state_.v[i];
-  return p;
+  return LinearMomentumOf<S, Dim>(mass_, state_.v);
 }
 
 template <typename S, int Dim>
 Vec<S, 3> TlsphSolver<S, Dim>::AngularMomentum() const {
-  Vec<S, 3> l = Vec<S, 3>::Zero();
-  for (std::size_t i = 0; i < size(); ++i) {
-    Vec<S, 3> x = Vec<S, 3>::Zero(), v = Vec<S, 3>::Zero();
-    x.template head<Dim>() = state_.x[i];
-    v.template head<Dim>() = state_.v[i];
-    l += mass_[i] * x.cross(v);
-  }
-  return l;
+  return AngularMomentumOf<S, Dim>(mass_, state_.x, state_.v);
 }
 
 template class TlsphSolver<float, 2>;

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "solver/diagnostics.hpp"
+
 namespace forgetwin::solver {
 namespace {
 
@@ -409,46 +411,27 @@ void UlsphSolver<S, Dim>::ApplyConstraints() {
 
 template <typename S, int Dim>
 S UlsphSolver<S, Dim>::KineticEnergy() const {
-  S e = S(0);
-  for (std::size_t i = 0; i < size(); ++i)
-    e += S(0.5) * mass_[i] * state_.v[i].squaredNorm();
-  return e;
+  return KineticEnergyOf<S, Dim>(mass_, state_.v);
 }
 
 template <typename S, int Dim>
 S UlsphSolver<S, Dim>::WorkEnergy() const {
-  S e = S(0);
-  for (std::size_t i = 0; i < size(); ++i)
-    e += reference_.volume[i] * state_.work_density[i];
-  return e;
+  return VolumeIntegral(reference_.volume, state_.work_density);
 }
 
 template <typename S, int Dim>
 S UlsphSolver<S, Dim>::PlasticWork() const {
-  S e = S(0);
-  for (std::size_t i = 0; i < size(); ++i)
-    e += reference_.volume[i] * state_.plastic_work[i];
-  return e;
+  return VolumeIntegral(reference_.volume, state_.plastic_work);
 }
 
 template <typename S, int Dim>
 Vec<S, Dim> UlsphSolver<S, Dim>::LinearMomentum() const {
-  Vec<S, Dim> p = Vec<S, Dim>::Zero();
-  for (std::size_t i = 0; i < size(); ++i)
-    p += mass_[i] * state_.v[i];
-  return p;
+  return LinearMomentumOf<S, Dim>(mass_, state_.v);
 }
 
 template <typename S, int Dim>
 Vec<S, 3> UlsphSolver<S, Dim>::AngularMomentum() const {
-  Vec<S, 3> l = Vec<S, 3>::Zero();
-  for (std::size_t i = 0; i < size(); ++i) {
-    Vec<S, 3> xi = Vec<S, 3>::Zero(), vi = Vec<S, 3>::Zero();
-    xi.template head<Dim>() = state_.x[i];
-    vi.template head<Dim>() = state_.v[i];
-    l += mass_[i] * xi.cross(vi);
-  }
-  return l;
+  return AngularMomentumOf<S, Dim>(mass_, state_.x, state_.v);
 }
 
 template class UlsphSolver<float, 2>;
