@@ -1,5 +1,5 @@
 // Real-time factor of the press model (issue 5): press seconds simulated per wall second, one
-// core, for the twin's default case (cases/axial-673K-2.54mm_s-calibrated.toml: the seed's axial
+// core, for the twin's default case (cases/axial-673K-2.54mm_s-tabulated.toml: the seed's axial
 // test, 400 C, 2.54 mm/s, to 50 % height, 4 particles across the radius) as the axisymmetric
 // model it is, and the same billet as a full 3-D model (h = 1.05 dx, as the 3-D tests use). One
 // iteration is one whole stroke from the reference state (Reset, then AdvanceTo in the twin's
@@ -18,7 +18,7 @@ constexpr double kSampleInterval = 0.01;  // [s], a 100 Hz press
 
 sim::Case DefaultCase() {
   return sim::ReadCase(std::string(FORGETWIN_SOURCE_DIR) +
-                       "/cases/axial-673K-2.54mm_s-calibrated.toml");
+                       "/cases/axial-673K-2.54mm_s-tabulated.toml");
 }
 
 template <int Dim>
