@@ -2,6 +2,7 @@
 # it). No LCM, no clock, no file I/O, no globals.
 add_library(ft_solver STATIC
   reference_model.cpp
+  implicit/quasi_static.cpp
   thermal.cpp
   tlsph.cpp
   ulsph.cpp

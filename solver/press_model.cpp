@@ -58,7 +58,8 @@ namespace {
 template <typename S>
 SolverConfig<S> ScaledSolverConfig(const PressConfig<S>& c) {
   SolverConfig<S> solver = c.solver;
-  if (c.wave_speed_over_ram_speed > S(0)) {
+  // No inertia in the implicit model, so nothing to scale.
+  if (c.wave_speed_over_ram_speed > S(0) && c.integration == Integration::kExplicit) {
     const auto lame = LameFromYoung(c.material.youngs_modulus, c.material.poisson_ratio);
     const S wave_speed = std::sqrt(lame.p_wave() / c.material.density);
     const S target = c.wave_speed_over_ram_speed * c.max_ram_speed;
@@ -81,6 +82,30 @@ const PressConfig<S>& PressModel<S, Dim, Solver>::Validated(const PressConfig<S>
     throw std::invalid_argument(std::string("press: solver.formulation = \"") +
                                 FormulationName(config.formulation) + "\" given to the " +
                                 FormulationName(kFormulation) + " press model");
+  }
+  if (config.integration == Integration::kImplicitQuasiStatic) {
+    const std::string with = " is not supported with solver.integration = \"implicit-quasi-static\"";
+    if (!kTotalLagrangian) {
+      throw std::invalid_argument("press: solver.formulation = \"updated-lagrangian\"" + with);
+    }
+    if (!std::is_same_v<S, double>) {
+      throw std::invalid_argument("press: a float scalar" + with + " (it runs in double)");
+    }
+    if (config.dies.contact != DieContact::kSymmetryPlane) {
+      throw std::invalid_argument("press: dies.contact = \"penalty\"" + with +
+                                  " (symmetry-plane dies only)");
+    }
+    if (config.billet.model == BilletModel::kLateral3D) {
+      throw std::invalid_argument("press: billet.model = \"lateral-3d\"" + with);
+    }
+    const auto& o = config.implicit;
+    if (!(o.max_increment_over_gap > S(0) && o.max_increment_over_gap <= S(0.1)) ||
+        !(o.min_increment_over_gap > S(0) && o.min_increment_over_gap < o.max_increment_over_gap)) {
+      throw std::invalid_argument(
+          "press: implicit increments: need 0 < min_increment_over_gap < max_increment_over_gap "
+          "<= 0.1, got " + std::to_string(double(o.min_increment_over_gap)) + " and " +
+          std::to_string(double(o.max_increment_over_gap)));
+    }
   }
   if constexpr (!kTotalLagrangian) {
     const std::string with = " is not supported with solver.formulation = \"updated-lagrangian\"";
@@ -128,6 +153,15 @@ PressModel<S, Dim, Solver>::PressModel(const PressConfig<S>& config)
         " is outside [0, 2]");
   }
   dt_ = solver_.StableTimeStep();
+  if constexpr (kTotalLagrangian && std::is_same_v<S, double>) {
+    if (config.integration == Integration::kImplicitQuasiStatic) {
+      implicit_ = std::make_unique<QuasiStaticSolver<double, Dim>>(
+          solver_.model(), config.material, solver_.config(), config.dies.friction_coefficient,
+          config.billet.DieGap(), config.implicit.newton);
+      // The nominal increment's time at the largest ram speed.
+      dt_ = config.implicit.max_increment_over_gap * config.billet.DieGap() / config.max_ram_speed;
+    }
+  }
   symmetry_factor_ = config.billet.model == BilletModel::kQuarter3D ? S(4) : S(1);
   // Four times the stiffness of one particle layer under the whole die face: stiffer than the
   // billet's response to the plane, so the release iteration converges without overshoot.
@@ -219,6 +253,7 @@ void PressModel<S, Dim, Solver>::SetDieTemperatures(S top, S bottom) {
 template <typename S, int Dim, typename Solver>
 void PressModel<S, Dim, Solver>::Reset(S billet_temperature) {
   std::fill(heat_accumulated_.begin(), heat_accumulated_.end(), S(0));
+  if (heat_) heat_->Reset();
   top_plane_ = config_.billet.DieGap();
   released_ = false;
   if constexpr (kTotalLagrangian) solver_.SetTopPlane(top_plane_, S(0));
@@ -226,6 +261,11 @@ void PressModel<S, Dim, Solver>::Reset(S billet_temperature) {
   stroke_ = S(0);
   die_velocity_ = S(0);
   loads_ = {};
+  if (implicit_) {
+    implicit_->Reset();
+    increment_ = config_.implicit.max_increment_over_gap * config_.billet.DieGap();
+    increment_report_ = {};
+  }
 }
 
 // Contact with the two flat dies (solver/die_contact.hpp). With symmetry-plane dies the image
@@ -278,6 +318,7 @@ StepReport PressModel<S, Dim, Solver>::AdvanceTo(S t_end, S stroke_end) {
   StepReport report;
   const S t0 = solver_.state().time;
   if (!(t_end > t0)) return report;
+  if (implicit_) return AdvanceImplicitly(t_end, stroke_end);
   const S stroke0 = stroke_;
   const auto steps = static_cast<std::int64_t>(std::ceil((t_end - t0) / dt_));
   const S dt = (t_end - t0) / S(steps);
@@ -295,25 +336,110 @@ StepReport PressModel<S, Dim, Solver>::AdvanceTo(S t_end, S stroke_end) {
       AddContactForces(st, f);
     });
     if (report.status != StepStatus::kOk) return report;
-    if (heat_) {
-      const auto& q = solver_.state().heat_source;
-      for (std::size_t i = 0; i < q.size(); ++i)
-        heat_accumulated_[i] += q[i] * dt;
-    }
+    AccumulateHeat(dt);
   }
-  if (heat_) {
-    const S interval = t_end - t0;
-    for (std::size_t i = 0; i < heat_source_.size(); ++i) {
-      heat_source_[i] = heat_accumulated_[i] / interval;
-      heat_accumulated_[i] = S(0);
-    }
-    thermal_report_ =
-        heat_->Advance(interval, solver_.state().F, heat_source_, solver_.temperature());
-    if (thermal_report_.status != ThermalStatus::kOk) {
-      report = {StepStatus::kThermalFailure, -1};
-    }
+  return FinishThermalInterval(t_end - t0, report);
+}
+
+template <typename S, int Dim, typename Solver>
+void PressModel<S, Dim, Solver>::AccumulateHeat(S dt) {
+  if (!heat_) return;
+  const auto& q = solver_.state().heat_source;
+  for (std::size_t i = 0; i < q.size(); ++i) heat_accumulated_[i] += q[i] * dt;
+}
+
+// With heat on, the temperatures advance over the whole interval in one thermal step (operator
+// split), with the plastic heat of the interval as the source.
+template <typename S, int Dim, typename Solver>
+StepReport PressModel<S, Dim, Solver>::FinishThermalInterval(S interval, StepReport report) {
+  if (!heat_) return report;
+  for (std::size_t i = 0; i < heat_source_.size(); ++i) {
+    heat_source_[i] = heat_accumulated_[i] / interval;
+    heat_accumulated_[i] = S(0);
   }
+  thermal_report_ =
+      heat_->Advance(interval, solver_.state().F, heat_source_, solver_.temperature());
+  if (thermal_report_.status != ThermalStatus::kOk) report = {StepStatus::kThermalFailure, -1};
   return report;
+}
+
+// Implicit quasi-static increments over [t0, t_end] with the die moving linearly to stroke_end:
+// as many increments as the current increment size asks for (at least one), each cut back on
+// failure. The increment size then adapts: halved after an increment that needed more than the
+// target Newton iterations or a plastic strain step above the limit, grown by half after an easy
+// one, never above the configured largest.
+template <typename S, int Dim, typename Solver>
+StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end, S stroke_end) {
+  const S t0 = solver_.state().time, stroke0 = stroke_;
+  die_velocity_ = (stroke_end - stroke0) / (t_end - t0);
+  const auto count = std::max<std::int64_t>(
+      1, static_cast<std::int64_t>(std::ceil(std::abs(stroke_end - stroke0) / increment_ - 1e-9)));
+  StepReport report;
+  for (std::int64_t k = 1; k <= count; ++k) {
+    const S t = t0 + (t_end - t0) * S(k) / S(count);
+    report = IncrementTo(t, stroke0 + (stroke_end - stroke0) * S(k) / S(count));
+    if (report.status != StepStatus::kOk) return report;
+  }
+  return FinishThermalInterval(t_end - t0, report);
+}
+
+template <typename S, int Dim, typename Solver>
+StepReport PressModel<S, Dim, Solver>::IncrementTo(S t, S stroke) {
+  if constexpr (kTotalLagrangian && std::is_same_v<S, double>) {
+    const auto& o = config_.implicit;
+    const S gap = config_.billet.DieGap();
+    auto& state = solver_.mutable_state();
+    // Pending sub-increments (a stack of ends), cut in halves on failure.
+    S ends_t[48], ends_s[48];
+    int top = 0;
+    ends_t[top] = t;
+    ends_s[top++] = stroke;
+    while (top > 0) {
+      const S te = ends_t[top - 1], se = ends_s[top - 1];
+      const S dt = te - state.time;
+      S max_strain_before = S(0);
+      for (const auto& pt : state.plastic) max_strain_before = std::max(max_strain_before, pt.plastic_strain);
+      const IncrementReport r = implicit_->Increment(state, dt, gap - se, top_plane_);
+      increment_report_ = r;
+      implicit_totals_.iterations += r.iterations;
+      implicit_totals_.tangents += r.tangents;
+      implicit_totals_.residuals += r.residuals;
+      if (r.status != IncrementStatus::kConverged) {
+        ++implicit_totals_.cutbacks;
+        const S travel = std::abs(se - stroke_);
+        if (travel <= S(2) * o.min_increment_over_gap * gap || top >= 48) {
+          return {StepStatus::kIncrementFailed, r.particle};
+        }
+        ends_t[top] = S(0.5) * (state.time + te);
+        ends_s[top++] = S(0.5) * (stroke_ + se);
+        increment_ = std::max(S(0.5) * travel, o.min_increment_over_gap * gap);
+        continue;
+      }
+      --top;
+      ++implicit_totals_.increments;
+      const S travel = std::abs(se - stroke_);
+      stroke_ = se;
+      released_ = r.top_released;
+      loads_.top = implicit_->load_top();
+      loads_.bottom = implicit_->load_bottom();
+      loads_.contact_radius = implicit_->contact_radius();
+      AccumulateHeat(dt);
+      S max_strain_step = S(0);
+      for (const auto& pt : state.plastic) max_strain_step = std::max(max_strain_step, pt.plastic_strain);
+      max_strain_step -= max_strain_before;
+      const S largest = o.max_increment_over_gap * gap;
+      if (r.iterations > o.target_iterations || max_strain_step > o.max_plastic_strain_increment) {
+        increment_ = std::max(S(0.5) * travel, o.min_increment_over_gap * gap);
+      } else if (r.iterations <= o.target_iterations / 2) {
+        increment_ = std::min(largest, std::max(increment_, S(1.5) * travel));
+      }
+    }
+    return {};
+  } else {
+    (void)t;
+    (void)stroke;
+    return {StepStatus::kIncrementFailed, -1};
+  }
 }
 
 template <typename S, int Dim, typename Solver>

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "solver/die_contact.hpp"
+#include "solver/implicit/quasi_static.hpp"
 #include "solver/neighbour_metrics.hpp"
 #include "solver/thermal.hpp"
 #include "solver/tlsph.hpp"
@@ -56,6 +57,25 @@ struct PressThermal {
   S bottom_die_temperature = S(673.15);  // [K]
 };
 
+// How the press model advances (issue 12): explicit dynamics with quasi-static mass scaling
+// (tlsph.hpp's Step), or implicit quasi-static increments (solver/implicit/quasi_static.hpp:
+// static equilibrium per increment of die travel, no inertia, no mass scaling).
+enum class Integration : std::uint8_t { kExplicit, kImplicitQuasiStatic };
+
+// The implicit integrator's increment control.
+template <typename S>
+struct ImplicitOptions {
+  QuasiStaticConfig<S> newton;
+  // Largest die travel of one increment as a fraction of the initial die gap [-]; an interval
+  // longer than that is split. The increment shrinks below it when Newton needs many
+  // iterations or the plastic strain jumps, and grows back when it converges fast.
+  S max_increment_over_gap = S(0.01);
+  S min_increment_over_gap = S(1e-6);  // cut-backs stop here: the increment has failed
+  // Increments needing more Newton iterations than this are halved for the next one [-].
+  int target_iterations = 8;
+  S max_plastic_strain_increment = S(0.05);  // per increment, largest over particles [-]
+};
+
 enum class Formulation : std::uint8_t {
   kTotalLagrangian,    // tlsph.hpp (default)
   kUpdatedLagrangian,  // ulsph.hpp: classical SPH in the current configuration
@@ -77,6 +97,8 @@ struct PressConfig {
   DieConfig<S> dies;
   Material<S> material;
   Formulation formulation = Formulation::kTotalLagrangian;
+  Integration integration = Integration::kExplicit;
+  ImplicitOptions<S> implicit;  // read with kImplicitQuasiStatic only
   SolverConfig<S> solver;
   UpdatedLagrangianOptions<S> updated_lagrangian;  // read with kUpdatedLagrangian only
   PressThermal<S> thermal;
@@ -132,6 +154,16 @@ class PressModel {
   StepReport AdvanceTo(S t_end, S stroke_end);
   // Die temperatures [K] for the contact conductance (the twin feeds measured ones).
   void SetDieTemperatures(S top, S bottom);
+  // Implicit integration: the last increment's report and the run's totals (increments,
+  // Newton iterations, cut-backs). Empty with explicit integration.
+  const IncrementReport& increment_report() const { return increment_report_; }
+  struct ImplicitTotals {
+    std::int64_t increments = 0, iterations = 0, tangents = 0, residuals = 0, cutbacks = 0;
+  };
+  const ImplicitTotals& implicit_totals() const { return implicit_totals_; }
+  bool is_implicit() const { return implicit_ != nullptr; }
+  const QuasiStaticSolver<double, Dim>* implicit_solver() const { return implicit_.get(); }
+  QuasiStaticSolver<double, Dim>* implicit_solver() { return implicit_.get(); }
   // The report of the last thermal step (path taken, steps, status); empty without heat.
   const ThermalReport& thermal_report() const { return thermal_report_; }
   bool has_heat() const { return heat_ != nullptr; }
@@ -153,6 +185,11 @@ class PressModel {
   void AddFrictionOnSymmetryPlanes(const State<S, Dim>& state,
                                    std::vector<Vec<S, Dim>>& forces) requires(kTotalLagrangian);
   S ReleasedTopPlane(S die) const;
+  StepReport AdvanceImplicitly(S t_end, S stroke_end);
+  // One increment to (t, stroke) with cut-backs: on failure the rest is done in halves.
+  StepReport IncrementTo(S t, S stroke);
+  void AccumulateHeat(S dt);
+  StepReport FinishThermalInterval(S interval, StepReport report);
 
   static const PressConfig<S>& Validated(const PressConfig<S>& config);
   using SolverSettings = std::conditional_t<kTotalLagrangian, SolverConfig<S>, UlsphConfig<S>>;
@@ -174,6 +211,11 @@ class PressModel {
   FlatDies<S, Dim> dies_;
   DieLoads<S> loads_;
   InitialNeighbours neighbours_;  // within 2h at the start, for Neighbourhood()
+  // The implicit integrator (double, total-Lagrangian, symmetry-plane dies) and its increment.
+  std::unique_ptr<QuasiStaticSolver<double, Dim>> implicit_;
+  S increment_ = S(0);  // current die travel per increment [m]
+  IncrementReport increment_report_;
+  ImplicitTotals implicit_totals_;
   // Heat: the conduction solver, which particle faces touch which die, and the plastic heat
   // accumulated over the current interval [J/m^3 of reference volume].
   std::unique_ptr<HeatConduction<S, Dim>> heat_;

@@ -194,6 +194,13 @@ class HeatConduction {
   // volume] (e.g. beta sigma : d J for plastic dissipation). Allocation-free.
   ThermalReport Advance(S dt, const std::vector<Mat3<S>>& F, const std::vector<S>& source,
                         std::vector<S>& temperature);
+  // Forgets the history (thermal time, CVODE's step history, the cached coefficients): the next
+  // billet then advances bit for bit as the first did. Allocation-free.
+  void Reset() {
+    time_ = 0;
+    cvode_current_ = false;
+    coeff_valid_ = false;
+  }
 
   // dt_T [s]: the smaller of Eq. 25 and the discrete operator's stability bound, for these F and
   // temperatures, boundary included; 0 if an array size differs from the particle count.

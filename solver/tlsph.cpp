@@ -17,6 +17,7 @@ const char* ToString(StepStatus status) {
     case StepStatus::kThermalFailure: return "thermal step failed";
     case StepStatus::kNeighbourCapacityExceeded: return "neighbour capacity exceeded";
     case StepStatus::kCellCapacityExceeded: return "cell capacity exceeded";
+    case StepStatus::kIncrementFailed: return "implicit increment did not converge";
   }
   return "unknown";
 }

@@ -60,6 +60,7 @@ enum class StepStatus : std::uint8_t {
   kThermalFailure,       // the thermal step failed (press model: see its thermal report)
   kNeighbourCapacityExceeded,  // updated-Lagrangian: a particle has more neighbours than sized
   kCellCapacityExceeded,       // updated-Lagrangian: the body's bounding box needs more cells
+  kIncrementFailed,  // implicit: an increment failed after every cut-back (see its report)
 };
 
 const char* ToString(StepStatus status);
@@ -106,6 +107,9 @@ class TlsphSolver {
 
   const ReferenceModel<S, Dim>& model() const { return model_; }
   const State<S, Dim>& state() const { return state_; }
+  // The state for an integrator of its own (the implicit quasi-static one, solver/implicit/),
+  // which writes x, F, P, the plastic state, work and heat source as Step() would.
+  State<S, Dim>& mutable_state() { return state_; }
   const Material<S>& material() const { return material_; }
   const SolverConfig<S>& config() const { return config_; }
   std::size_t size() const { return model_.size(); }

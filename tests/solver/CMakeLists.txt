@@ -34,3 +34,8 @@ add_dependencies(test_forge_sim forge-sim)
 
 # Heat conduction with CVODE sub-stepping: closed forms, conservation, stiff case (issue 4).
 forgetwin_add_test(NAME test_thermal SOURCES thermal_test.cpp LIBS ft_solver LABELS verification)
+
+# The implicit quasi-static press model: closed forms, against the explicit model, friction
+# convergence, allocation and determinism (issue 12).
+forgetwin_add_test(NAME test_quasi_static SOURCES implicit/quasi_static_test.cpp LIBS ft_solver
+  LABELS verification)
