@@ -823,7 +823,11 @@ IncrementStatus QuasiStaticSolver<S, Dim>::Equilibrate(const State<S, Dim>& stat
     }
     const S next = ResidualNorm();
     ++tangent_age_;
-    if (next > config_.tangent_refresh_ratio * norm || tangent_age_ >= config_.tangent_max_age) refresh = true;
+    // A kept tangent that converges slowly, is old, or has had half the iterations: rebuild.
+    if (next > config_.tangent_refresh_ratio * norm || tangent_age_ >= config_.tangent_max_age ||
+        it + 1 == config_.max_iterations / 2) {
+      refresh = true;
+    }
     norm = next;
   }
   report.residual = norm;
@@ -863,7 +867,10 @@ IncrementReport QuasiStaticSolver<S, Dim>::Increment(State<S, Dim>& state, S dt,
   for (int attempt = 0; attempt < 3; ++attempt) {
     Predict(state, die, top_plane);
     report.status = Equilibrate(state, dt, report);
-    if (report.status != IncrementStatus::kConverged) return report;
+    if (report.status != IncrementStatus::kConverged) {
+      factor_valid_ = false;  // the retry (a cut-back) starts from a fresh tangent
+      return report;
+    }
     // Unilateral: a plane held at the die that pulls lets go; a free plane above the die is
     // caught by it.
     if (!plane_free_ && load_top_trial_ < S(0)) {

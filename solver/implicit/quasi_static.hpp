@@ -49,8 +49,8 @@ struct QuasiStaticConfig {
   // The tangent is kept (modified Newton: a back-substitution costs about as much as a residual,
   // a new tangent and factorisation some fifty times more) and rebuilt when an iteration
   // reduced the residual by less than this factor, or after this many iterations on it.
-  S tangent_refresh_ratio = S(0.5);
-  int tangent_max_age = 8;
+  S tangent_refresh_ratio = S(0.9);
+  int tangent_max_age = 30;
   // Coulomb friction as an elastic-plastic law (stick: a tangential spring; slip: the force at
   // mu N): the spring's stiffness is this times E A / dx, A the particle's face on the die [-].
   // The elastic slip of a sticking point is then mu N dx / (k E A), about mu sigma / E of a

@@ -335,6 +335,32 @@ void ReadSolver(const Section& s, solver::PressConfig<double>& press) {
     press.formulation = solver::Formulation::kUpdatedLagrangian;
   }
   const bool ul = press.formulation == solver::Formulation::kUpdatedLagrangian;
+  if (s.Choice("integration", {"explicit", "implicit-quasi-static"}).value_or("") ==
+      "implicit-quasi-static") {
+    press.integration = solver::Integration::kImplicitQuasiStatic;
+    const std::string why = " (the implicit integrator works on total-Lagrangian billets between "
+                            "symmetry-plane dies)";
+    if (ul) {
+      s.Bad(*s.Node("integration"), "integration",
+            "\"explicit\" with formulation = \"updated-lagrangian\"" + why);
+    }
+    if (press.dies.contact != solver::DieContact::kSymmetryPlane ||
+        press.billet.model == solver::BilletModel::kLateral3D) {
+      s.Bad(*s.Node("integration"), "integration",
+            "\"explicit\" with dies.contact = \"penalty\" or billet.model = \"lateral-3d\"" + why);
+    }
+  }
+  const bool implicit = press.integration == solver::Integration::kImplicitQuasiStatic;
+  if (const toml::node* n = s.Node("max_increment_percent"); n && !implicit) {
+    s.Bad(*n, "max_increment_percent", "no max_increment_percent unless integration = "
+                                       "\"implicit-quasi-static\"");
+  }
+  press.implicit.max_increment_over_gap =
+      s.OptionalNumber(
+           "max_increment_percent", [](double v) { return v > 0.001 && v <= 10.0; },
+           "a largest die travel per increment in (0.001, 10] % of the die gap")
+          .value_or(100.0 * press.implicit.max_increment_over_gap) /
+      100.0;
   if (ul) {
     const std::string with = " (the updated-Lagrangian solver supports ";
     if (press.dies.contact == solver::DieContact::kSymmetryPlane) {
@@ -525,7 +551,7 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                file, base_dir, c);
   if (const toml::table* t = TableOf(root, "solver", false, file)) {
     ReadSolver(Section(*t, "solver", file,
-                       {"formulation", "kernel", "h_over_dx", "cfl", "hourglass_coefficient",
+                       {"formulation", "integration", "max_increment_percent", "kernel", "h_over_dx", "cfl", "hourglass_coefficient",
                         "viscosity_linear", "viscosity_quadratic", "min_jacobian", "max_jacobian",
                         "wave_speed_over_ram_speed", "artificial_stress",
                         "neighbour_capacity_factor", "cell_capacity_factor"}),

@@ -31,6 +31,11 @@
 //   formulation = "total-lagrangian" # or "updated-lagrangian": classical SPH (solver/ulsph.hpp),
 //                                    #   3-D billets (not quarter-3d), contact = "penalty" and no
 //                                    #   [thermal] table only
+//   integration = "explicit"        # or "implicit-quasi-static" (solver/implicit/): static
+//                                    #   equilibrium per increment of die travel, no mass
+//                                    #   scaling; total-lagrangian, symmetry-plane dies only
+//   max_increment_percent = 1.0      # implicit only: largest die travel of one increment, % of
+//                                    #   the die gap, in (0.001, 10] [%]
 //   kernel = "wendland-c2" | "cubic-b-spline"
 //   h_over_dx = 1.2                  # smoothing length over lattice spacing [-]
 //   cfl = 0.3                        # dt = cfl h / c [-]

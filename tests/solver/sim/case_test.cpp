@@ -338,5 +338,22 @@ TEST(ReadCaseFormulation, UpdatedLagrangianRejectsSymmetryPlanesAxisymmetryAndHe
       << heat;
 }
 
+// [solver] integration (issue 12): the implicit case reads, and its keys are refused where
+// they have no effect.
+TEST(ReadCase, ImplicitIntegrationIsReadAndItsKeysAreChecked) {
+  const Case c = ReadCase(kCases / "axial-673K-2.54mm_s-tabulated-implicit.toml");
+  EXPECT_EQ(c.press.integration, solver::Integration::kImplicitQuasiStatic);
+  EXPECT_EQ(c.press.billet.particles_across_radius, 16);
+  EXPECT_TRUE(c.press.thermal.enabled);
+  EXPECT_NEAR(c.press.implicit.max_increment_over_gap, 0.01, 1e-15);
+  const std::string message =
+      ErrorOf(kGood + "[solver]\nmax_increment_percent = 0.5\n");
+  EXPECT_NE(message.find("no max_increment_percent unless integration = \"implicit-quasi-static\""),
+            std::string::npos)
+      << message;
+  const std::string bad = ErrorOf(kGood + "[solver]\nintegration = \"implicit\"\n");
+  EXPECT_NE(bad.find("solver.integration"), std::string::npos) << bad;
+}
+
 }  // namespace
 }  // namespace forgetwin::sim
