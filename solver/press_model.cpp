@@ -265,6 +265,10 @@ void PressModel<S, Dim, Solver>::Reset(S billet_temperature) {
     implicit_->Reset();
     increment_ = config_.implicit.max_increment_over_gap * config_.billet.DieGap();
     increment_report_ = {};
+    solved_stroke_ = previous_stroke_ = solved_time_ = S(0);
+    solved_load_top_ = solved_load_bottom_ = previous_load_top_ = previous_load_bottom_ = S(0);
+    solved_increments_ = 0;
+    thermal_time_ = S(0);
   }
 }
 
@@ -318,7 +322,9 @@ StepReport PressModel<S, Dim, Solver>::AdvanceTo(S t_end, S stroke_end) {
   StepReport report;
   const S t0 = solver_.state().time;
   if (!(t_end > t0)) return report;
-  if (implicit_) return AdvanceImplicitly(t_end, stroke_end);
+  if constexpr (kTotalLagrangian) {
+    if (implicit_) return AdvanceImplicitly(t_end, stroke_end);
+  }
   const S stroke0 = stroke_;
   const auto steps = static_cast<std::int64_t>(std::ceil((t_end - t0) / dt_));
   const S dt = (t_end - t0) / S(steps);
@@ -368,19 +374,46 @@ StepReport PressModel<S, Dim, Solver>::FinishThermalInterval(S interval, StepRep
 // failure. The increment size then adapts: halved after an increment that needed more than the
 // target Newton iterations or a plastic strain step above the limit, grown by half after an easy
 // one, never above the configured largest.
+//
+// While the die moves down in steady flow (two increments done, the die pushing), an interval
+// that ends less than solve_travel_over_gap past the last increment is not solved: the loads are
+// the linear extrapolation of the last two increments in stroke and the fields and temperatures
+// those of the last increment (the thermal step, with the plastic heat, follows at the next
+// solved increment over the whole time since the previous one). That lets a twin fed every 10 ms
+// solve every few samples instead of every one.
 template <typename S, int Dim, typename Solver>
-StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end, S stroke_end) {
-  const S t0 = solver_.state().time, stroke0 = stroke_;
-  die_velocity_ = (stroke_end - stroke0) / (t_end - t0);
+StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end, S stroke_end) requires(kTotalLagrangian) {
+  auto& state = solver_.mutable_state();
+  const S t0 = state.time;
+  die_velocity_ = (stroke_end - stroke_) / (t_end - t0);
+  const S ahead = stroke_end - solved_stroke_;
+  if (solved_increments_ >= 2 && !released_ && ahead >= S(0) &&
+      ahead < config_.implicit.solve_travel_over_gap * config_.billet.DieGap()) {
+    const S span = solved_stroke_ - previous_stroke_;
+    stroke_ = stroke_end;
+    loads_.top = solved_load_top_ + (solved_load_top_ - previous_load_top_) * ahead / span;
+    loads_.bottom = solved_load_bottom_ + (solved_load_bottom_ - previous_load_bottom_) * ahead / span;
+    state.time = t_end;
+    return {};  // the heat follows with the next solved increment
+  }
+  (void)t0;
+  state.time = solved_time_;  // the increments start where the last one ended
+  const S stroke0 = solved_stroke_, time0 = solved_time_;
   const auto count = std::max<std::int64_t>(
       1, static_cast<std::int64_t>(std::ceil(std::abs(stroke_end - stroke0) / increment_ - 1e-9)));
   StepReport report;
   for (std::int64_t k = 1; k <= count; ++k) {
-    const S t = t0 + (t_end - t0) * S(k) / S(count);
+    const S t = time0 + (t_end - time0) * S(k) / S(count);
     report = IncrementTo(t, stroke0 + (stroke_end - stroke0) * S(k) / S(count));
-    if (report.status != StepStatus::kOk) return report;
+    if (report.status != StepStatus::kOk) {
+      state.time = t_end;
+      return report;
+    }
   }
-  return FinishThermalInterval(t_end - t0, report);
+  // One thermal step over everything since the last one (extrapolated intervals included).
+  report = FinishThermalInterval(t_end - thermal_time_, report);
+  thermal_time_ = t_end;
+  return report;
 }
 
 template <typename S, int Dim, typename Solver>
@@ -406,22 +439,27 @@ StepReport PressModel<S, Dim, Solver>::IncrementTo(S t, S stroke) {
       implicit_totals_.residuals += r.residuals;
       if (r.status != IncrementStatus::kConverged) {
         ++implicit_totals_.cutbacks;
-        const S travel = std::abs(se - stroke_);
+        const S travel = std::abs(se - solved_stroke_);
         if (travel <= S(2) * o.min_increment_over_gap * gap || top >= 48) {
           return {StepStatus::kIncrementFailed, r.particle};
         }
         ends_t[top] = S(0.5) * (state.time + te);
-        ends_s[top++] = S(0.5) * (stroke_ + se);
+        ends_s[top++] = S(0.5) * (solved_stroke_ + se);
         increment_ = std::max(S(0.5) * travel, o.min_increment_over_gap * gap);
         continue;
       }
       --top;
       ++implicit_totals_.increments;
-      const S travel = std::abs(se - stroke_);
-      stroke_ = se;
+      const S travel = std::abs(se - solved_stroke_);
+      previous_stroke_ = solved_stroke_;
+      previous_load_top_ = solved_load_top_;
+      previous_load_bottom_ = solved_load_bottom_;
+      stroke_ = solved_stroke_ = se;
+      solved_time_ = te;
+      ++solved_increments_;
       released_ = r.top_released;
-      loads_.top = implicit_->load_top();
-      loads_.bottom = implicit_->load_bottom();
+      loads_.top = solved_load_top_ = implicit_->load_top();
+      loads_.bottom = solved_load_bottom_ = implicit_->load_bottom();
       loads_.contact_radius = implicit_->contact_radius();
       AccumulateHeat(dt);
       S max_strain_step = S(0);

@@ -72,8 +72,11 @@ struct ImplicitOptions {
   S max_increment_over_gap = S(0.01);
   S min_increment_over_gap = S(1e-6);  // cut-backs stop here: the increment has failed
   // Increments needing more Newton iterations than this are halved for the next one [-].
-  int target_iterations = 8;
+  int target_iterations = 20;
   S max_plastic_strain_increment = S(0.05);  // per increment, largest over particles [-]
+  // Die travel past the last increment below which an interval is not solved but extrapolated
+  // (PressModel::AdvanceImplicitly), as a fraction of the die gap [-]; 0 solves every interval.
+  S solve_travel_over_gap = S(0.005);
 };
 
 enum class Formulation : std::uint8_t {
@@ -185,7 +188,7 @@ class PressModel {
   void AddFrictionOnSymmetryPlanes(const State<S, Dim>& state,
                                    std::vector<Vec<S, Dim>>& forces) requires(kTotalLagrangian);
   S ReleasedTopPlane(S die) const;
-  StepReport AdvanceImplicitly(S t_end, S stroke_end);
+  StepReport AdvanceImplicitly(S t_end, S stroke_end) requires(kTotalLagrangian);
   // One increment to (t, stroke) with cut-backs: on failure the rest is done in halves.
   StepReport IncrementTo(S t, S stroke);
   void AccumulateHeat(S dt);
@@ -214,6 +217,13 @@ class PressModel {
   // The implicit integrator (double, total-Lagrangian, symmetry-plane dies) and its increment.
   std::unique_ptr<QuasiStaticSolver<double, Dim>> implicit_;
   S increment_ = S(0);  // current die travel per increment [m]
+  // The last two solved increments: stroke [m], time [s], die loads [N] (for the extrapolation
+  // between increments, see AdvanceImplicitly).
+  S solved_stroke_ = S(0), previous_stroke_ = S(0), solved_time_ = S(0);
+  S solved_load_top_ = S(0), solved_load_bottom_ = S(0);
+  S previous_load_top_ = S(0), previous_load_bottom_ = S(0);
+  std::int64_t solved_increments_ = 0;
+  S thermal_time_ = S(0);  // [s] the last thermal step's end (implicit)
   IncrementReport increment_report_;
   ImplicitTotals implicit_totals_;
   // Heat: the conduction solver, which particle faces touch which die, and the plastic heat

@@ -351,10 +351,17 @@ void ReadSolver(const Section& s, solver::PressConfig<double>& press) {
     }
   }
   const bool implicit = press.integration == solver::Integration::kImplicitQuasiStatic;
-  if (const toml::node* n = s.Node("max_increment_percent"); n && !implicit) {
-    s.Bad(*n, "max_increment_percent", "no max_increment_percent unless integration = "
-                                       "\"implicit-quasi-static\"");
+  for (std::string_view key : {"max_increment_percent", "extrapolate_below_percent"}) {
+    if (const toml::node* n = s.Node(key); n && !implicit) {
+      s.Bad(*n, key, "no " + std::string(key) + " unless integration = \"implicit-quasi-static\"");
+    }
   }
+  press.implicit.solve_travel_over_gap =
+      s.OptionalNumber(
+           "extrapolate_below_percent", [](double v) { return v >= 0.0 && v <= 5.0; },
+           "a die travel in [0, 5] % of the die gap")
+          .value_or(100.0 * press.implicit.solve_travel_over_gap) /
+      100.0;
   press.implicit.max_increment_over_gap =
       s.OptionalNumber(
            "max_increment_percent", [](double v) { return v > 0.001 && v <= 10.0; },
@@ -551,7 +558,7 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                file, base_dir, c);
   if (const toml::table* t = TableOf(root, "solver", false, file)) {
     ReadSolver(Section(*t, "solver", file,
-                       {"formulation", "integration", "max_increment_percent", "kernel", "h_over_dx", "cfl", "hourglass_coefficient",
+                       {"formulation", "integration", "max_increment_percent", "extrapolate_below_percent", "kernel", "h_over_dx", "cfl", "hourglass_coefficient",
                         "viscosity_linear", "viscosity_quadratic", "min_jacobian", "max_jacobian",
                         "wave_speed_over_ram_speed", "artificial_stress",
                         "neighbour_capacity_factor", "cell_capacity_factor"}),

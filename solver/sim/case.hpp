@@ -36,6 +36,10 @@
 //                                    #   scaling; total-lagrangian, symmetry-plane dies only
 //   max_increment_percent = 1.0      # implicit only: largest die travel of one increment, % of
 //                                    #   the die gap, in (0.001, 10] [%]
+//   extrapolate_below_percent = 0.5  # implicit only: a die travel past the last increment below
+//                                    #   which the loads are extrapolated, not solved (a twin fed
+//                                    #   every 10 ms then solves every few samples); 0 solves
+//                                    #   every interval, in [0, 5] [%]
 //   kernel = "wendland-c2" | "cubic-b-spline"
 //   h_over_dx = 1.2                  # smoothing length over lattice spacing [-]
 //   cfl = 0.3                        # dt = cfl h / c [-]

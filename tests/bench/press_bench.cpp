@@ -7,6 +7,7 @@
 // axisymmetric model.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "solver/sim/case.hpp"
@@ -51,7 +52,60 @@ void BM_AxialCaseFull3D(benchmark::State& bench) {
   RunStrokes<3>(bench, c);
 }
 
+// The implicit quasi-static press model (issue 12) on the twin's implicit case
+// (cases/axial-673K-2.54mm_s-tabulated-implicit.toml: heat on), args: particles across the radius
+// and the friction coefficient in tenths (the issue's target is measured at mu = 0.3; the log's
+// case has 0). Counters: the real-time factor, increments per stroke, Newton iterations per
+// increment, tangents per stroke, and the share of the wall time in the residual, the tangent's
+// assembly, the factorisation and the solves (the rest: heat, outputs, set-up of increments).
+double Seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+void BM_ImplicitCase(benchmark::State& bench) {
+  sim::Case c = sim::ReadCase(std::string(FORGETWIN_SOURCE_DIR) +
+                              "/cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
+  c.press.billet.particles_across_radius = static_cast<int>(bench.range(0));
+  c.press.dies.friction_coefficient = 0.1 * static_cast<double>(bench.range(1));
+  PressModel<double, 2> press(c.press);
+  press.implicit_solver()->SetClock(&Seconds);
+  const double end_time = c.run.end_stroke / c.run.ram_speed;
+  const auto samples = static_cast<int>(std::ceil(end_time / kSampleInterval));
+  std::int64_t strokes = 0;
+  const double start = Seconds();
+  for (auto _ : bench) {
+    press.Reset(c.press.initial_temperature);
+    for (int k = 1; k <= samples; ++k) {
+      const double t = std::min(end_time, k * kSampleInterval);
+      press.AdvanceTo(t, c.run.ram_speed * t);
+    }
+    benchmark::DoNotOptimize(press.Outputs().load_top);
+    ++strokes;
+  }
+  const double wall = Seconds() - start;
+  const auto& totals = press.implicit_totals();
+  const auto& timers = press.implicit_solver()->timers();
+  const double n = static_cast<double>(strokes);
+  bench.counters["real_time_factor"] = benchmark::Counter(
+      end_time * static_cast<double>(bench.iterations()), benchmark::Counter::kIsRate);
+  bench.counters["particles"] = static_cast<double>(press.particles().size());
+  bench.counters["increments_per_stroke"] = static_cast<double>(totals.increments) / n;
+  bench.counters["iterations_per_increment"] =
+      static_cast<double>(totals.iterations) / static_cast<double>(totals.increments);
+  bench.counters["tangents_per_stroke"] = static_cast<double>(totals.tangents) / n;
+  bench.counters["load_kN"] = press.Outputs().load_top / 1e3;
+  bench.counters["share_residual"] = timers.residual / wall;
+  bench.counters["share_tangent"] = timers.tangent / wall;
+  bench.counters["share_factorise"] = timers.factorise / wall;
+  bench.counters["share_solve"] = timers.solve / wall;
+}
+
 BENCHMARK(BM_AxialCaseAxisymmetric)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ImplicitCase)
+    ->ArgsProduct({{8, 16, 32}, {0, 3}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 BENCHMARK(BM_AxialCaseFull3D)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -67,12 +67,17 @@ TEST(QuasiStaticPress, FrictionlessUpsettingIsTheUniformDeformationLoad) {
 
 TEST(QuasiStaticPress, SeedTableOneCaseFollowsTheUniformDeformationLoad) {
   // The seed's axial test (Table 1 Johnson-Cook at 673 K, 2.54 mm/s): sigma(ln(H0/H), v/H, T)
-  // A0 H0/H within 0.5 %; the rate enters through the increment (rates = increment / dt).
+  // A0 H0/H within 0.5 %, solving every 0.1 % of the height (the twin's 10 ms samples). The rate
+  // enters through the increment (rates = increment / dt) and this law is very rate sensitive
+  // (C = 0.862 just above its reference rate): the load falls with the increment size, -0.2 %
+  // at 0.1 %, -0.7 to -0.9 % at 0.5 %, -1.1 to -1.4 % at 1 % (measured; more than the
+  // increment's mean rate explains, not yet understood).
   PressConfig<double> c;
   c.billet.particles_across_radius = 8;
   c.material.flow_law = SeedTable1JohnsonCook<double>();
   c.initial_temperature = 673.15;
   c.integration = Integration::kImplicitQuasiStatic;
+  c.implicit.solve_travel_over_gap = 0;  // every sample solved, none extrapolated
   PressModel<double, 2> press(c);
   const auto law = SeedTable1JohnsonCook<double>();
   const std::vector<double> marks{0.1, 0.3, 0.5};
