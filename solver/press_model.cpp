@@ -84,7 +84,8 @@ const PressConfig<S>& PressModel<S, Dim, Solver>::Validated(const PressConfig<S>
                                 FormulationName(kFormulation) + " press model");
   }
   if (config.integration == Integration::kImplicitQuasiStatic) {
-    const std::string with = " is not supported with solver.integration = \"implicit-quasi-static\"";
+    const std::string with =
+        " is not supported with solver.integration = \"implicit-quasi-static\"";
     if (!kTotalLagrangian) {
       throw std::invalid_argument("press: solver.formulation = \"updated-lagrangian\"" + with);
     }
@@ -103,7 +104,8 @@ const PressConfig<S>& PressModel<S, Dim, Solver>::Validated(const PressConfig<S>
         !(o.min_increment_over_gap > S(0) && o.min_increment_over_gap < o.max_increment_over_gap)) {
       throw std::invalid_argument(
           "press: implicit increments: need 0 < min_increment_over_gap < max_increment_over_gap "
-          "<= 0.1, got " + std::to_string(double(o.min_increment_over_gap)) + " and " +
+          "<= 0.1, got " +
+          std::to_string(double(o.min_increment_over_gap)) + " and " +
           std::to_string(double(o.max_increment_over_gap)));
     }
   }
@@ -351,7 +353,8 @@ template <typename S, int Dim, typename Solver>
 void PressModel<S, Dim, Solver>::AccumulateHeat(S dt) {
   if (!heat_) return;
   const auto& q = solver_.state().heat_source;
-  for (std::size_t i = 0; i < q.size(); ++i) heat_accumulated_[i] += q[i] * dt;
+  for (std::size_t i = 0; i < q.size(); ++i)
+    heat_accumulated_[i] += q[i] * dt;
 }
 
 // With heat on, the temperatures advance over the whole interval in one thermal step (operator
@@ -382,7 +385,8 @@ StepReport PressModel<S, Dim, Solver>::FinishThermalInterval(S interval, StepRep
 // solved increment over the whole time since the previous one). That lets a twin fed every 10 ms
 // solve every few samples instead of every one.
 template <typename S, int Dim, typename Solver>
-StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end, S stroke_end) requires(kTotalLagrangian) {
+StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end,
+                                                         S stroke_end) requires(kTotalLagrangian) {
   auto& state = solver_.mutable_state();
   const S t0 = state.time;
   die_velocity_ = (stroke_end - stroke_) / (t_end - t0);
@@ -392,7 +396,8 @@ StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end, S stroke_end) 
     const S span = solved_stroke_ - previous_stroke_;
     stroke_ = stroke_end;
     loads_.top = solved_load_top_ + (solved_load_top_ - previous_load_top_) * ahead / span;
-    loads_.bottom = solved_load_bottom_ + (solved_load_bottom_ - previous_load_bottom_) * ahead / span;
+    loads_.bottom =
+        solved_load_bottom_ + (solved_load_bottom_ - previous_load_bottom_) * ahead / span;
     state.time = t_end;
     return {};  // the heat follows with the next solved increment
   }
@@ -431,7 +436,8 @@ StepReport PressModel<S, Dim, Solver>::IncrementTo(S t, S stroke) {
       const S te = ends_t[top - 1], se = ends_s[top - 1];
       const S dt = te - state.time;
       S max_strain_before = S(0);
-      for (const auto& pt : state.plastic) max_strain_before = std::max(max_strain_before, pt.plastic_strain);
+      for (const auto& pt : state.plastic)
+        max_strain_before = std::max(max_strain_before, pt.plastic_strain);
       const IncrementReport r = implicit_->Increment(state, dt, gap - se, top_plane_);
       increment_report_ = r;
       implicit_totals_.iterations += r.iterations;
@@ -463,7 +469,8 @@ StepReport PressModel<S, Dim, Solver>::IncrementTo(S t, S stroke) {
       loads_.contact_radius = implicit_->contact_radius();
       AccumulateHeat(dt);
       S max_strain_step = S(0);
-      for (const auto& pt : state.plastic) max_strain_step = std::max(max_strain_step, pt.plastic_strain);
+      for (const auto& pt : state.plastic)
+        max_strain_step = std::max(max_strain_step, pt.plastic_strain);
       max_strain_step -= max_strain_before;
       const S largest = o.max_increment_over_gap * gap;
       if (r.iterations > o.target_iterations || max_strain_step > o.max_plastic_strain_increment) {

@@ -31,9 +31,9 @@ namespace forgetwin::solver {
 
 template <typename S>
 struct Material {
-  S density = S(2810);          // rho0 [kg/m^3]
-  S youngs_modulus = S(70e9);   // E [Pa]
-  S poisson_ratio = S(0.33);    // nu [-]
+  S density = S(2810);                               // rho0 [kg/m^3]
+  S youngs_modulus = S(70e9);                        // E [Pa]
+  S poisson_ratio = S(0.33);                         // nu [-]
   ElasticLaw elastic_law = ElasticLaw::kNeoHookean;  // used when flow_law is empty
   // J2 thermo-viscoplasticity (solver/plasticity.hpp) when set; elastic otherwise.
   std::optional<FlowLaw<S>> flow_law;
@@ -43,21 +43,21 @@ struct Material {
 template <typename S>
 struct SolverConfig {
   KernelConfig<S> kernel;
-  S cfl = S(0.3);                   // dt = cfl * h / c (Eq. 30 with L_e = h)
-  S mass_scaling = S(1);            // density multiplier s >= 1: c' = c / sqrt(s)
+  S cfl = S(0.3);                    // dt = cfl * h / c (Eq. 30 with L_e = h)
+  S mass_scaling = S(1);             // density multiplier s >= 1: c' = c / sqrt(s)
   S hourglass_coefficient = S(0.1);  // Ganzenmueller (2015) alpha [-]; LAMMPS's hg ~ 2 alpha
-  S viscosity_linear = S(0);        // Monaghan alpha [-]; 0 = off
-  S viscosity_quadratic = S(0);     // Monaghan beta [-]
-  S min_jacobian = S(0.05);         // J below this is reported as kJacobianOutOfRange
-  S max_jacobian = S(20);           // J above this likewise
+  S viscosity_linear = S(0);         // Monaghan alpha [-]; 0 = off
+  S viscosity_quadratic = S(0);      // Monaghan beta [-]
+  S min_jacobian = S(0.05);          // J below this is reported as kJacobianOutOfRange
+  S max_jacobian = S(20);            // J above this likewise
 };
 
 enum class StepStatus : std::uint8_t {
   kOk = 0,
-  kNonFinite,           // a NaN or Inf in F or the forces
-  kJacobianOutOfRange,  // det F left [min_jacobian, max_jacobian]
-  kConstitutiveFailure,  // the constitutive update did not converge
-  kThermalFailure,       // the thermal step failed (press model: see its thermal report)
+  kNonFinite,                  // a NaN or Inf in F or the forces
+  kJacobianOutOfRange,         // det F left [min_jacobian, max_jacobian]
+  kConstitutiveFailure,        // the constitutive update did not converge
+  kThermalFailure,             // the thermal step failed (press model: see its thermal report)
   kNeighbourCapacityExceeded,  // updated-Lagrangian: a particle has more neighbours than sized
   kCellCapacityExceeded,       // updated-Lagrangian: the body's bounding box needs more cells
   kIncrementFailed,  // implicit: an increment failed after every cut-back (see its report)
@@ -73,20 +73,20 @@ struct StepReport {
 template <typename S, int Dim>
 struct VelocityConstraint {
   std::vector<std::uint32_t> particles;
-  std::array<bool, Dim> constrained{};  // which components are prescribed
+  std::array<bool, Dim> constrained{};         // which components are prescribed
   Vec<S, Dim> velocity = Vec<S, Dim>::Zero();  // prescribed value [m/s]
 };
 
 template <typename S, int Dim>
 struct State {
-  S time = S(0);           // [s]
+  S time = S(0);  // [s]
   std::int64_t steps = 0;
-  std::vector<Vec<S, Dim>> x;  // current positions [m]
-  std::vector<Vec<S, Dim>> v;  // velocities [m/s]
-  std::vector<Vec<S, Dim>> f;  // total force [N]
-  std::vector<Mat3<S>> F;      // deformation gradient [-]
-  std::vector<Mat3<S>> P;      // first Piola-Kirchhoff stress [Pa]
-  std::vector<S> work_density;  // stress work per unit reference volume, int P:dF [J/m^3]
+  std::vector<Vec<S, Dim>> x;            // current positions [m]
+  std::vector<Vec<S, Dim>> v;            // velocities [m/s]
+  std::vector<Vec<S, Dim>> f;            // total force [N]
+  std::vector<Mat3<S>> F;                // deformation gradient [-]
+  std::vector<Mat3<S>> P;                // first Piola-Kirchhoff stress [Pa]
+  std::vector<S> work_density;           // stress work per unit reference volume, int P:dF [J/m^3]
   std::vector<PlasticPoint<S>> plastic;  // plastic state per particle
   std::vector<S> temperature;   // [K]; the flow stress reads it, the thermal step writes it
   std::vector<S> heat_source;   // plastic heating beta D / dt per reference volume [W/m^3]
@@ -194,9 +194,9 @@ class TlsphSolver {
   std::vector<VelocityConstraint<S, Dim>> constraints_;
   State<S, Dim> state_;
   // Scratch, sized once.
-  std::vector<Mat<S, Dim>> q_;   // V0_i P_i, in-plane block [N m]
-  std::vector<S> hoop_;          // V0_i P_tt,i / R_i [N] (axisymmetry)
-  std::vector<S> pair_error_;    // (F_i X_ij - x_ij) . x_ij / |x_ij|^2 per pair [-]
+  std::vector<Mat<S, Dim>> q_;  // V0_i P_i, in-plane block [N m]
+  std::vector<S> hoop_;         // V0_i P_tt,i / R_i [N] (axisymmetry)
+  std::vector<S> pair_error_;   // (F_i X_ij - x_ij) . x_ij / |x_ij|^2 per pair [-]
   std::vector<Mat3<S>> F_old_;  // F and P at the start of the step, for the work integral
   std::vector<Mat3<S>> P_old_;
 };

@@ -39,12 +39,14 @@ class FixedPatternLdlt
     const int n = static_cast<int>(L.cols());
     for (int j = 0; j < n; ++j) {
       const double bj = b[j];
-      for (int p = outer[j]; p < outer[j + 1]; ++p) b[inner[p]] -= value[p] * bj;
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        b[inner[p]] -= value[p] * bj;
     }
     b.array() /= m_diag.array();  // (vectorD() returns a copy)
     for (int j = n - 1; j >= 0; --j) {
       double bj = b[j];
-      for (int p = outer[j]; p < outer[j + 1]; ++p) bj -= value[p] * b[inner[p]];
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+        bj -= value[p] * b[inner[p]];
       b[j] = bj;
     }
   }

@@ -12,13 +12,20 @@ namespace forgetwin::solver {
 
 const char* ToString(IncrementStatus status) {
   switch (status) {
-    case IncrementStatus::kConverged: return "converged";
-    case IncrementStatus::kNotConverged: return "Newton iterations exhausted";
-    case IncrementStatus::kJacobianOutOfRange: return "det F out of range";
-    case IncrementStatus::kConstitutiveFailure: return "constitutive update did not converge";
-    case IncrementStatus::kNonFinite: return "non-finite residual";
-    case IncrementStatus::kSingularTangent: return "singular tangent";
-    case IncrementStatus::kLineSearchFailed: return "line search found no descent";
+    case IncrementStatus::kConverged:
+      return "converged";
+    case IncrementStatus::kNotConverged:
+      return "Newton iterations exhausted";
+    case IncrementStatus::kJacobianOutOfRange:
+      return "det F out of range";
+    case IncrementStatus::kConstitutiveFailure:
+      return "constitutive update did not converge";
+    case IncrementStatus::kNonFinite:
+      return "non-finite residual";
+    case IncrementStatus::kSingularTangent:
+      return "singular tangent";
+    case IncrementStatus::kLineSearchFailed:
+      return "line search found no descent";
   }
   return "unknown";
 }
@@ -37,8 +44,8 @@ constexpr int Component(int a, int b) {
 template <typename S, int Dim>
 QuasiStaticSolver<S, Dim>::QuasiStaticSolver(const ReferenceModel<S, Dim>& model,
                                              const Material<S>& material,
-                                             const SolverConfig<S>& solver, S friction,
-                                             S die_gap, const QuasiStaticConfig<S>& config)
+                                             const SolverConfig<S>& solver, S friction, S die_gap,
+                                             const QuasiStaticConfig<S>& config)
     : model_(model),
       material_(material),
       lame_(LameFromYoung(material.youngs_modulus, material.poisson_ratio)),
@@ -60,8 +67,8 @@ QuasiStaticSolver<S, Dim>::QuasiStaticSolver(const ReferenceModel<S, Dim>& model
   for (std::size_t i = 0; i < n; ++i) {
     const S area = axisymmetric_ ? S(2) * Pi<S>() * model.position[i][0] * model.spacing
                                  : (Dim == 3 ? model.spacing * model.spacing : model.spacing);
-    friction_stiffness_[i] = config.friction_stiffness_factor * material.youngs_modulus * area /
-                             model.spacing;
+    friction_stiffness_[i] =
+        config.friction_stiffness_factor * material.youngs_modulus * area / model.spacing;
   }
   friction_force_.assign(n, Vec<S, Dim>::Zero());
   trial_friction_force_.assign(n, Vec<S, Dim>::Zero());
@@ -118,7 +125,8 @@ void QuasiStaticSolver<S, Dim>::BuildStencils() {
     for (std::uint32_t q = m.pair_begin[p]; q < m.pair_begin[p + 1]; ++q) {
       const std::int32_t j = m.pair_j[q];
       std::uint32_t s = first;
-      while (s < slot_particle_.size() && slot_particle_[s] != j) ++s;
+      while (s < slot_particle_.size() && slot_particle_[s] != j)
+        ++s;
       if (s == slot_particle_.size()) {
         slot_particle_.push_back(j);
         slot_weight_.push_back(Mat<S, Dim>::Zero());
@@ -162,10 +170,12 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
       }
       return position_in_ring[static_cast<std::size_t>(k)];
     };
-    for (std::uint32_t s = slot_begin_[i]; s < slot_begin_[i + 1]; ++s) self_ring_[s] = add(slot_particle_[s]);
+    for (std::uint32_t s = slot_begin_[i]; s < slot_begin_[i + 1]; ++s)
+      self_ring_[s] = add(slot_particle_[s]);
     for (std::uint32_t q = model_.pair_begin[i]; q < model_.pair_begin[i + 1]; ++q) {
       const auto j = static_cast<std::size_t>(model_.pair_j[q]);
-      for (std::uint32_t s = slot_begin_[j]; s < slot_begin_[j + 1]; ++s) pair_ring_.push_back(add(slot_particle_[s]));
+      for (std::uint32_t s = slot_begin_[j]; s < slot_begin_[j + 1]; ++s)
+        pair_ring_.push_back(add(slot_particle_[s]));
       pair_ring_begin_.push_back(static_cast<std::uint32_t>(pair_ring_.size()));
     }
     for (std::size_t k = first; k < ring_particle_.size(); ++k)
@@ -200,7 +210,8 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
   amd(full, inverse);
   const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> perm = inverse.inverse();
   permuted_.resize(static_cast<std::size_t>(dofs_));
-  for (int d = 0; d < dofs_; ++d) permuted_[static_cast<std::size_t>(d)] = perm.indices()[d];
+  for (int d = 0; d < dofs_; ++d)
+    permuted_[static_cast<std::size_t>(d)] = perm.indices()[d];
   plane_dof_ = permuted_[static_cast<std::size_t>(plane)];
   // Upper triangle in the permuted order.
   std::vector<Eigen::Triplet<double, int>> upper;
@@ -210,21 +221,25 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
     const int c = permuted_[static_cast<std::size_t>(e.col())];
     if (r <= c) upper.emplace_back(r, c, 0.0);
   }
-  for (int d = 0; d < dofs_; ++d) upper.emplace_back(d, d, 0.0);
+  for (int d = 0; d < dofs_; ++d)
+    upper.emplace_back(d, d, 0.0);
   matrix_.resize(dofs_, dofs_);
   matrix_.setFromTriplets(upper.begin(), upper.end());
   matrix_.makeCompressed();
   auto slot_of = [this](int dof_a, int dof_b) -> std::int32_t {
-    int r = permuted_[static_cast<std::size_t>(dof_a)], c = permuted_[static_cast<std::size_t>(dof_b)];
+    int r = permuted_[static_cast<std::size_t>(dof_a)],
+        c = permuted_[static_cast<std::size_t>(dof_b)];
     if (r > c) std::swap(r, c);
     const int* begin = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c];
     const int* end = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c + 1];
     const int* it = std::lower_bound(begin, end, r);
-    if (it == end || *it != r) throw std::logic_error("implicit: tangent pattern is missing an entry");
+    if (it == end || *it != r)
+      throw std::logic_error("implicit: tangent pattern is missing an entry");
     return static_cast<std::int32_t>(it - matrix_.innerIndexPtr());
   };
   diagonal_.resize(static_cast<std::size_t>(dofs_));
-  for (int d = 0; d < dofs_; ++d) diagonal_[static_cast<std::size_t>(d)] = slot_of(d, d);
+  for (int d = 0; d < dofs_; ++d)
+    diagonal_[static_cast<std::size_t>(d)] = slot_of(d, d);
   // Value slots of each particle's ring rows: Dim rows x (Dim * ring + 1) columns.
   ring_map_begin_.assign(1, 0);
   ring_map_.clear();
@@ -234,7 +249,8 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
       const int row = static_cast<int>(i) * Dim + a;
       for (std::uint32_t k = 0; k < ring; ++k) {
         const int other = ring_particle_[ring_begin_[i] + k];
-        for (int b = 0; b < Dim; ++b) ring_map_.push_back(slot_of(row, other * Dim + b));
+        for (int b = 0; b < Dim; ++b)
+          ring_map_.push_back(slot_of(row, other * Dim + b));
       }
       ring_map_.push_back(-1);  // the plane column: filled below
     }
@@ -249,14 +265,17 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
       const int* begin = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c];
       const int* end = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c + 1];
       const int* it = std::lower_bound(begin, end, r);
-      if (it != end && *it == r) plane_entry_[i * Dim + static_cast<std::size_t>(a)] = static_cast<std::int32_t>(it - matrix_.innerIndexPtr());
+      if (it != end && *it == r)
+        plane_entry_[i * Dim + static_cast<std::size_t>(a)] =
+            static_cast<std::int32_t>(it - matrix_.innerIndexPtr());
     }
   }
   // Fix the plane column in the ring maps.
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t ring = ring_begin_[i + 1] - ring_begin_[i];
     for (int a = 0; a < Dim; ++a) {
-      const std::size_t at = ring_map_begin_[i] + static_cast<std::size_t>(a) * (Dim * ring + 1) + Dim * ring;
+      const std::size_t at =
+          ring_map_begin_[i] + static_cast<std::size_t>(a) * (Dim * ring + 1) + Dim * ring;
       ring_map_[at] = plane_entry_[i * Dim + static_cast<std::size_t>(a)];
     }
   }
@@ -271,7 +290,8 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
         for (std::uint32_t sc = slot_begin_[p]; sc < slot_begin_[p + 1]; ++sc) {
           for (int c = 0; c < Dim; ++c) {
             const int col = slot_particle_[sc] * Dim + c;
-            const bool in_upper = permuted_[static_cast<std::size_t>(row)] <= permuted_[static_cast<std::size_t>(col)];
+            const bool in_upper = permuted_[static_cast<std::size_t>(row)] <=
+                                  permuted_[static_cast<std::size_t>(col)];
             stress_map_.push_back(in_upper ? slot_of(row, col) : -1);
           }
         }
@@ -284,7 +304,8 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
   direction_.setZero(dofs_);
   solve_work_.setZero(dofs_);
   std::size_t widest = 0;
-  for (std::size_t i = 0; i < n; ++i) widest = std::max<std::size_t>(widest, ring_begin_[i + 1] - ring_begin_[i]);
+  for (std::size_t i = 0; i < n; ++i)
+    widest = std::max<std::size_t>(widest, ring_begin_[i + 1] - ring_begin_[i]);
   local_.setZero(Dim, Dim * static_cast<Eigen::Index>(widest) + 1);
 }
 
@@ -318,16 +339,16 @@ void QuasiStaticSolver<S, Dim>::ComputeDeformationGradients() {
 // point out, dissipation [J/m^3]); false when the return mapping did not converge.
 template <typename S, int Dim>
 bool QuasiStaticSolver<S, Dim>::StressAt(const State<S, Dim>& state, std::size_t p,
-                                         const Mat3<S>& F, S dt, Mat3<S>& P,
-                                         PlasticPoint<S>& point, S& dissipation) const {
+                                         const Mat3<S>& F, S dt, Mat3<S>& P, PlasticPoint<S>& point,
+                                         S& dissipation) const {
   point = state.plastic[p];
   dissipation = S(0);
   if (!material_.flow_law) {
     P = ElasticFirstPiola(material_.elastic_law, lame_, F);
     return true;
   }
-  const auto r = J2ReturnMapping(lame_, *material_.flow_law, state.F[p], F, state.temperature[p],
-                                 dt, point);
+  const auto r =
+      J2ReturnMapping(lame_, *material_.flow_law, state.F[p], F, state.temperature[p], dt, point);
   P = r.P;
   dissipation = r.dissipation;
   return r.converged;
@@ -344,8 +365,8 @@ bool QuasiStaticSolver<S, Dim>::EvaluateResidual(const State<S, Dim>& state, S d
   for (std::size_t p = 0; p < n; ++p) {
     const S J = trial_F_[p].determinant();
     if (!(J > min_jacobian_ && J < max_jacobian_)) {
-      report.status = std::isfinite(J) ? IncrementStatus::kJacobianOutOfRange
-                                       : IncrementStatus::kNonFinite;
+      report.status =
+          std::isfinite(J) ? IncrementStatus::kJacobianOutOfRange : IncrementStatus::kNonFinite;
       report.particle = static_cast<std::int32_t>(p);
       return false;
     }
@@ -386,7 +407,8 @@ void QuasiStaticSolver<S, Dim>::AddStressForces() {
     for (std::uint32_t s = slot_begin_[p]; s < slot_begin_[p + 1]; ++s) {
       const auto k = static_cast<Eigen::Index>(slot_particle_[s]) * Dim;
       const Mat<S, Dim>& W = slot_weight_[s];
-      for (int a = 0; a < Dim; ++a) residual_[k + a] -= Q.row(a).dot(W.row(a));
+      for (int a = 0; a < Dim; ++a)
+        residual_[k + a] -= Q.row(a).dot(W.row(a));
     }
     residual_[static_cast<Eigen::Index>(p) * Dim] -= hoop_[p];
     const S top = -Q.row(z).dot(plane_weight_[p].transpose());
@@ -415,7 +437,8 @@ void QuasiStaticSolver<S, Dim>::AddHourglassForces() {
     for (std::uint32_t q = m.pair_begin[i]; q < m.pair_begin[i + 1]; ++q) {
       const Vec<S, Dim> y = PairVector(q, trial_x_, trial_plane_);
       f -= (hourglass_stiffness_ * m.pair_hourglass_weight[q] *
-            (pair_error_[q] + pair_error_[m.pair_reverse[q]])) * y;
+            (pair_error_[q] + pair_error_[m.pair_reverse[q]])) *
+           y;
     }
     residual_.template segment<Dim>(static_cast<Eigen::Index>(i) * Dim) += f;
   }
@@ -512,19 +535,22 @@ void QuasiStaticSolver<S, Dim>::AddStressTangent() {
     // AB(:, column) for each stencil dof, then K(row, column) = B(:, row) . AB(:, column).
     auto column_of = [&](std::uint32_t s, int a, Comp& out) {
       out = A.col(Component<Dim>(a, 0)) * slot_weight_[s](a, 0);
-      for (int b = 1; b < Dim; ++b) out += A.col(Component<Dim>(a, b)) * slot_weight_[s](a, b);
+      for (int b = 1; b < Dim; ++b)
+        out += A.col(Component<Dim>(a, b)) * slot_weight_[s](a, b);
       if (axisymmetric_ && s == s0 && a == 0) out += A.col(hoop) / m.position[p][0];
     };
     auto row_dot = [&](std::uint32_t s, int a, const Comp& ab) {
       S v = S(0);
-      for (int b = 0; b < Dim; ++b) v += slot_weight_[s](a, b) * ab[Component<Dim>(a, b)];
+      for (int b = 0; b < Dim; ++b)
+        v += slot_weight_[s](a, b) * ab[Component<Dim>(a, b)];
       if (axisymmetric_ && s == s0 && a == 0) v += ab[hoop] / m.position[p][0];
       return v;
     };
     const bool has_plane = plane_weight_[p] != Vec<S, Dim>::Zero();
     Comp plane_ab = Comp::Zero();
     if (has_plane) {
-      for (int b = 0; b < Dim; ++b) plane_ab += A.col(Component<Dim>(z, b)) * plane_weight_[p][b];
+      for (int b = 0; b < Dim; ++b)
+        plane_ab += A.col(Component<Dim>(z, b)) * plane_weight_[p][b];
     }
     const std::int32_t* map = stress_map_.data() + stress_map_begin_[p];
     const auto width = static_cast<std::size_t>(Dim) * (s1 - s0);
@@ -533,10 +559,12 @@ void QuasiStaticSolver<S, Dim>::AddStressTangent() {
       for (int c = 0; c < Dim; ++c) {
         Comp ab;
         column_of(sc, c, ab);
-        const std::size_t column = static_cast<std::size_t>(sc - s0) * Dim + static_cast<std::size_t>(c);
+        const std::size_t column =
+            static_cast<std::size_t>(sc - s0) * Dim + static_cast<std::size_t>(c);
         for (std::uint32_t sr = s0; sr < s1; ++sr) {
           for (int a = 0; a < Dim; ++a) {
-            const std::size_t row = static_cast<std::size_t>(sr - s0) * Dim + static_cast<std::size_t>(a);
+            const std::size_t row =
+                static_cast<std::size_t>(sr - s0) * Dim + static_cast<std::size_t>(a);
             const std::int32_t e = map[row * width + column];
             if (e >= 0) values[e] += row_dot(sr, a, ab);  // the upper triangle only
           }
@@ -544,15 +572,18 @@ void QuasiStaticSolver<S, Dim>::AddStressTangent() {
         if (has_plane) {
           // Plane row against this dof: T . AB(z-block).
           S v = S(0);
-          for (int b = 0; b < Dim; ++b) v += plane_weight_[p][b] * ab[Component<Dim>(z, b)];
-          const int e = plane_entry_[static_cast<std::size_t>(pc) * Dim + static_cast<std::size_t>(c)];
+          for (int b = 0; b < Dim; ++b)
+            v += plane_weight_[p][b] * ab[Component<Dim>(z, b)];
+          const int e =
+              plane_entry_[static_cast<std::size_t>(pc) * Dim + static_cast<std::size_t>(c)];
           if (e >= 0) values[e] += v;
         }
       }
     }
     if (has_plane) {
       S v = S(0);
-      for (int b = 0; b < Dim; ++b) v += plane_weight_[p][b] * plane_ab[Component<Dim>(z, b)];
+      for (int b = 0; b < Dim; ++b)
+        v += plane_weight_[p][b] * plane_ab[Component<Dim>(z, b)];
       values[diagonal_[static_cast<std::size_t>(dofs_ - 1)]] += v;
     }
   }
@@ -594,7 +625,8 @@ void QuasiStaticSolver<S, Dim>::AddHourglassTangent() {
     local.setZero();
     // M(alpha, a, b) = sum_q kappa w y_alpha G_q(a, b): the F_i dependence, applied once.
     std::array<Mat<S, Dim>, Dim> M{};
-    for (auto& mm : M) mm.setZero();
+    for (auto& mm : M)
+      mm.setZero();
     const auto self = static_cast<Eigen::Index>(self_ring_[slot_begin_[i]]) * Dim;
     for (std::uint32_t q = m.pair_begin[i]; q < m.pair_begin[i + 1]; ++q) {
       const std::uint32_t r = m.pair_reverse[q];
@@ -607,7 +639,8 @@ void QuasiStaticSolver<S, Dim>::AddHourglassTangent() {
       const Vec<S, Dim>& gr = pair_gy_[r];
       const Vec<S, Dim>& sign = m.pair_sign[q];
       const Vec<S, Dim> sign_r = m.pair_sign[r];
-      const auto jcol = static_cast<Eigen::Index>(self_ring_[static_cast<std::size_t>(pair_slot_of_j_[q])]) * Dim;
+      const auto jcol =
+          static_cast<Eigen::Index>(self_ring_[static_cast<std::size_t>(pair_slot_of_j_[q])]) * Dim;
       // Row vector ds over the ring's columns, added as kw y (x) ds.
       Vec<S, Dim> ds_i = -gq + sign_r.cwiseProduct(gr);
       Vec<S, Dim> ds_j = sign.cwiseProduct(gq) - gr;
@@ -623,7 +656,8 @@ void QuasiStaticSolver<S, Dim>::AddHourglassTangent() {
         local(alpha, self + alpha) -= kw * s;
         local(alpha, jcol + alpha) += kw * s * sign[alpha];
         local(alpha, plane_col) += kw * s * m.pair_offset_unit[q][alpha];
-        M[static_cast<std::size_t>(alpha)] += (ky / y.squaredNorm()) * (y * m.pair_dX[q].transpose());
+        M[static_cast<std::size_t>(alpha)] +=
+            (ky / y.squaredNorm()) * (y * m.pair_dX[q].transpose());
       }
       // The F_j dependence of d_r: G_r(a, b) = y_r,a X_r,b / |y_r|^2 over j's stencil.
       const Mat<S, Dim> Gr = (yr * m.pair_dX[r].transpose()) / yr.squaredNorm();
@@ -633,12 +667,14 @@ void QuasiStaticSolver<S, Dim>::AddHourglassTangent() {
         const auto col = static_cast<Eigen::Index>(pair_ring_[k]) * Dim;
         for (int c = 0; c < Dim; ++c) {
           const S g = Gr.row(c).dot(W.row(c));
-          for (int alpha = 0; alpha < Dim; ++alpha) local(alpha, col + c) += kw * y[alpha] * g;
+          for (int alpha = 0; alpha < Dim; ++alpha)
+            local(alpha, col + c) += kw * y[alpha] * g;
         }
       }
       if (plane_weight_[j] != Vec<S, Dim>::Zero()) {
         const S g = Gr.row(z).dot(plane_weight_[j].transpose());
-        for (int alpha = 0; alpha < Dim; ++alpha) local(alpha, plane_col) += kw * y[alpha] * g;
+        for (int alpha = 0; alpha < Dim; ++alpha)
+          local(alpha, plane_col) += kw * y[alpha] * g;
       }
     }
     // The F_i dependence through M, over i's own stencil and the plane.
@@ -646,12 +682,14 @@ void QuasiStaticSolver<S, Dim>::AddHourglassTangent() {
       const Mat<S, Dim>& W = slot_weight_[si];
       const auto col = static_cast<Eigen::Index>(self_ring_[si]) * Dim;
       for (int alpha = 0; alpha < Dim; ++alpha) {
-        for (int c = 0; c < Dim; ++c) local(alpha, col + c) += M[static_cast<std::size_t>(alpha)].row(c).dot(W.row(c));
+        for (int c = 0; c < Dim; ++c)
+          local(alpha, col + c) += M[static_cast<std::size_t>(alpha)].row(c).dot(W.row(c));
       }
     }
     if (plane_weight_[i] != Vec<S, Dim>::Zero()) {
       for (int alpha = 0; alpha < Dim; ++alpha)
-        local(alpha, plane_col) += M[static_cast<std::size_t>(alpha)].row(z).dot(plane_weight_[i].transpose());
+        local(alpha, plane_col) +=
+            M[static_cast<std::size_t>(alpha)].row(z).dot(plane_weight_[i].transpose());
     }
     // Scatter 1/2 (H + H^T) into the upper triangle.
     const std::int32_t* map = ring_map_.data() + ring_map_begin_[i];
@@ -735,9 +773,11 @@ bool QuasiStaticSolver<S, Dim>::Factorise(IncrementReport& report) {
 template <typename S, int Dim>
 void QuasiStaticSolver<S, Dim>::SolveDirection() {
   const double start = Now();
-  for (int d = 0; d < dofs_; ++d) solve_work_[permuted_[static_cast<std::size_t>(d)]] = residual_[d];
+  for (int d = 0; d < dofs_; ++d)
+    solve_work_[permuted_[static_cast<std::size_t>(d)]] = residual_[d];
   ldlt_.SolveInPlace(solve_work_);
-  for (int d = 0; d < dofs_; ++d) direction_[d] = solve_work_[permuted_[static_cast<std::size_t>(d)]];
+  for (int d = 0; d < dofs_; ++d)
+    direction_[d] = solve_work_[permuted_[static_cast<std::size_t>(d)]];
   if (!plane_free_) direction_[dofs_ - 1] = 0;
   timers_.solve += Now() - start;
   ++timers_.solves;
@@ -747,7 +787,8 @@ template <typename S, int Dim>
 void QuasiStaticSolver<S, Dim>::SetTrial(S step) {
   const std::size_t n = model_.size();
   for (std::size_t i = 0; i < n; ++i)
-    trial_x_[i] = start_x_[i] + step * direction_.template segment<Dim>(static_cast<Eigen::Index>(i) * Dim);
+    trial_x_[i] =
+        start_x_[i] + step * direction_.template segment<Dim>(static_cast<Eigen::Index>(i) * Dim);
   trial_plane_ = start_plane_ + step * direction_[dofs_ - 1];
 }
 
@@ -777,7 +818,8 @@ IncrementStatus QuasiStaticSolver<S, Dim>::Equilibrate(const State<S, Dim>& stat
       fresh = true;
     }
     SolveDirection();
-    for (std::size_t i = 0; i < model_.size(); ++i) start_x_[i] = trial_x_[i];
+    for (std::size_t i = 0; i < model_.size(); ++i)
+      start_x_[i] = trial_x_[i];
     start_plane_ = trial_plane_;
     const S slope0 = Slope();
     if (!(slope0 < S(0)) && !fresh) {
@@ -844,14 +886,16 @@ void QuasiStaticSolver<S, Dim>::Predict(const State<S, Dim>& state, S die, S top
   const std::size_t n = model_.size();
   if (has_last_ && last_dplane_ != S(0) && !plane_free_) {
     const S ratio = travel / last_dplane_;
-    for (std::size_t i = 0; i < n; ++i) trial_x_[i] = state.x[i] + ratio * last_dx_[i];
+    for (std::size_t i = 0; i < n; ++i)
+      trial_x_[i] = state.x[i] + ratio * last_dx_[i];
   } else {
     const S strain = travel / top_plane;
     for (std::size_t i = 0; i < n; ++i) {
       trial_x_[i] = state.x[i];
       if (!plane_free_) {
         trial_x_[i][z] += strain * state.x[i][z];
-        for (int a = 0; a < z; ++a) trial_x_[i][a] -= S(0.5) * strain * state.x[i][a];
+        for (int a = 0; a < z; ++a)
+          trial_x_[i][a] -= S(0.5) * strain * state.x[i][a];
       }
     }
   }

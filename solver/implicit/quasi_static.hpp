@@ -75,13 +75,13 @@ const char* ToString(IncrementStatus status);
 
 struct IncrementReport {
   IncrementStatus status = IncrementStatus::kConverged;
-  int iterations = 0;         // Newton iterations
-  int tangents = 0;           // tangents built and factorised
-  int residuals = 0;          // residual evaluations (line search included)
-  double residual = 0;        // final largest residual force [N]
-  double tolerance = 0;       // the tolerance it was held to [N]
+  int iterations = 0;          // Newton iterations
+  int tangents = 0;            // tangents built and factorised
+  int residuals = 0;           // residual evaluations (line search included)
+  double residual = 0;         // final largest residual force [N]
+  double tolerance = 0;        // the tolerance it was held to [N]
   std::int32_t particle = -1;  // first particle that failed, -1 if none
-  bool top_released = false;  // the top plane is free (the die let go)
+  bool top_released = false;   // the top plane is free (the die let go)
 };
 
 // Where the time of the increments went, summed over calls [s]; filled only when a clock is
@@ -183,11 +183,11 @@ class QuasiStaticSolver {
 
   // Stencils: particle p's F depends on the positions of its slots (p first, then its distinct
   // neighbours) and on the top plane: dF_p(a, b)/dx_slot(a) = W(a, b), dF_p(z, b)/dz_top = T(b).
-  std::vector<std::uint32_t> slot_begin_;    // CSR over particles
-  std::vector<std::int32_t> slot_particle_;  // the particle of each slot
-  std::vector<Mat<S, Dim>> slot_weight_;     // W per slot [1/m]
-  std::vector<Vec<S, Dim>> plane_weight_;    // T per particle [1/m]
-  std::vector<std::uint32_t> model_owner_;   // particle i of each pair (i, j)
+  std::vector<std::uint32_t> slot_begin_;     // CSR over particles
+  std::vector<std::int32_t> slot_particle_;   // the particle of each slot
+  std::vector<Mat<S, Dim>> slot_weight_;      // W per slot [1/m]
+  std::vector<Vec<S, Dim>> plane_weight_;     // T per particle [1/m]
+  std::vector<std::uint32_t> model_owner_;    // particle i of each pair (i, j)
   std::vector<std::int32_t> pair_slot_of_j_;  // per pair: the slot of j in i's stencil
 
   // The tangent: unknowns Dim per particle, then the top plane, stored in a fill-reducing order
@@ -198,8 +198,8 @@ class QuasiStaticSolver {
   FixedPatternLdlt::Matrix matrix_;
   FixedPatternLdlt ldlt_;
   bool factor_valid_ = false;
-  int tangent_age_ = 0;  // iterations since the tangent was built
-  std::vector<int> diagonal_;             // value index of each (unpermuted) dof's diagonal
+  int tangent_age_ = 0;        // iterations since the tangent was built
+  std::vector<int> diagonal_;  // value index of each (unpermuted) dof's diagonal
   // Per particle, row-major over its stencil's dofs: the value index of (row, column) in the
   // upper triangle, -1 in the lower.
   std::vector<std::uint32_t> stress_map_begin_;
@@ -222,12 +222,12 @@ class QuasiStaticSolver {
   bool plane_free_ = false;  // the die has let go: the top plane is an unknown
   std::vector<Mat3<S>> trial_F_, trial_P_;
   std::vector<PlasticPoint<S>> trial_plastic_;
-  std::vector<S> trial_dissipation_;  // [J/m^3]
-  std::vector<Tangent> tangent_;      // V0 dP/dF per particle, symmetrised [m^3 Pa]
-  std::vector<Mat<S, Dim>> q_;        // V0 P in-plane [N m]
-  std::vector<S> hoop_;               // V0 P_tt / R [N]
-  std::vector<S> pair_error_;         // hourglass d_q [-]
-  std::vector<Vec<S, Dim>> pair_gy_;  // dd_q / dy_q [1/m]
+  std::vector<S> trial_dissipation_;           // [J/m^3]
+  std::vector<Tangent> tangent_;               // V0 dP/dF per particle, symmetrised [m^3 Pa]
+  std::vector<Mat<S, Dim>> q_;                 // V0 P in-plane [N m]
+  std::vector<S> hoop_;                        // V0 P_tt / R [N]
+  std::vector<S> pair_error_;                  // hourglass d_q [-]
+  std::vector<Vec<S, Dim>> pair_gy_;           // dd_q / dy_q [1/m]
   std::vector<S> normal_top_, normal_bottom_;  // image normal forces [N]
   std::vector<S> friction_normal_;             // the normal force friction acts with [N]
   S load_top_trial_ = S(0), load_bottom_trial_ = S(0);

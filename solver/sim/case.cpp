@@ -338,8 +338,9 @@ void ReadSolver(const Section& s, solver::PressConfig<double>& press) {
   if (s.Choice("integration", {"explicit", "implicit-quasi-static"}).value_or("") ==
       "implicit-quasi-static") {
     press.integration = solver::Integration::kImplicitQuasiStatic;
-    const std::string why = " (the implicit integrator works on total-Lagrangian billets between "
-                            "symmetry-plane dies)";
+    const std::string why =
+        " (the implicit integrator works on total-Lagrangian billets between "
+        "symmetry-plane dies)";
     if (ul) {
       s.Bad(*s.Node("integration"), "integration",
             "\"explicit\" with formulation = \"updated-lagrangian\"" + why);
@@ -557,12 +558,13 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                         "flow_law", "elastic_law"}),
                file, base_dir, c);
   if (const toml::table* t = TableOf(root, "solver", false, file)) {
-    ReadSolver(Section(*t, "solver", file,
-                       {"formulation", "integration", "max_increment_percent", "extrapolate_below_percent", "kernel", "h_over_dx", "cfl", "hourglass_coefficient",
-                        "viscosity_linear", "viscosity_quadratic", "min_jacobian", "max_jacobian",
-                        "wave_speed_over_ram_speed", "artificial_stress",
-                        "neighbour_capacity_factor", "cell_capacity_factor"}),
-               c.press);
+    ReadSolver(
+        Section(*t, "solver", file,
+                {"formulation", "integration", "max_increment_percent", "extrapolate_below_percent",
+                 "kernel", "h_over_dx", "cfl", "hourglass_coefficient", "viscosity_linear",
+                 "viscosity_quadratic", "min_jacobian", "max_jacobian", "wave_speed_over_ram_speed",
+                 "artificial_stress", "neighbour_capacity_factor", "cell_capacity_factor"}),
+        c.press);
   }
   if (const toml::table* t = TableOf(root, "thermal", false, file)) {
     if (c.press.formulation == solver::Formulation::kUpdatedLagrangian) {

@@ -59,8 +59,7 @@ void BM_AxialCaseFull3D(benchmark::State& bench) {
 // increment, tangents per stroke, and the share of the wall time in the residual, the tangent's
 // assembly, the factorisation and the solves (the rest: heat, outputs, set-up of increments).
 double Seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 void BM_ImplicitCase(benchmark::State& bench) {

@@ -171,8 +171,8 @@ TEST(QuasiStaticPress, RetractingDieLetsGoOfTheBillet) {
     lowest = std::min(lowest, press.Outputs().load_top);
   }
   const auto out = press.Outputs();
-  std::printf("retraction: peak %.3f kN, lowest %.5f kN, final %.6f kN, released %d\n",
-              peak / 1e3, lowest / 1e3, out.load_top / 1e3, press.increment_report().top_released);
+  std::printf("retraction: peak %.3f kN, lowest %.5f kN, final %.6f kN, released %d\n", peak / 1e3,
+              lowest / 1e3, out.load_top / 1e3, press.increment_report().top_released);
   EXPECT_TRUE(press.increment_report().top_released);
   EXPECT_GT(lowest, -1e-4 * peak);
   EXPECT_LT(std::abs(out.load_top), 1e-4 * peak);
@@ -243,11 +243,12 @@ TEST(QuasiStaticPressLong, FrictionLoadConvergesWithResolution) {
     PressModel<double, 2> press(PerfectlyPlastic(n, 0.3));
     loads.push_back(LoadsAt(press, 0.5, 100, {0.5}).at(0));
     const auto& t = press.implicit_totals();
-    std::printf("n = %2d: load at 50 %% %.4f kN, contact radius %.3f mm, %lld increments, %lld "
-                "iterations, %lld tangents\n",
-                n, loads.back() / 1e3, press.Outputs().contact_radius * 1e3,
-                static_cast<long long>(t.increments), static_cast<long long>(t.iterations),
-                static_cast<long long>(t.tangents));
+    std::printf(
+        "n = %2d: load at 50 %% %.4f kN, contact radius %.3f mm, %lld increments, %lld "
+        "iterations, %lld tangents\n",
+        n, loads.back() / 1e3, press.Outputs().contact_radius * 1e3,
+        static_cast<long long>(t.increments), static_cast<long long>(t.iterations),
+        static_cast<long long>(t.tangents));
   }
   EXPECT_NEAR(loads[3] / loads[2], 1.0, 1e-2);
 }

@@ -346,8 +346,7 @@ TEST(ReadCase, ImplicitIntegrationIsReadAndItsKeysAreChecked) {
   EXPECT_EQ(c.press.billet.particles_across_radius, 16);
   EXPECT_TRUE(c.press.thermal.enabled);
   EXPECT_NEAR(c.press.implicit.max_increment_over_gap, 0.01, 1e-15);
-  const std::string message =
-      ErrorOf(kGood + "[solver]\nmax_increment_percent = 0.5\n");
+  const std::string message = ErrorOf(kGood + "[solver]\nmax_increment_percent = 0.5\n");
   EXPECT_NE(message.find("no max_increment_percent unless integration = \"implicit-quasi-static\""),
             std::string::npos)
       << message;

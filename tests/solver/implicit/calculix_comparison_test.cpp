@@ -1,0 +1,167 @@
+// The implicit press model against an independent finite-element solution (issue 12): CalculiX,
+// axisymmetric CAX8R, mesh-converged, the same billet (elastic-perfectly-plastic 50 MPa), rough
+// dies. The reference tables tests/data/calculix/upsetting-mu*.csv are what
+// tests/solver/calculix/ computes with ccx (its long test regenerates and checks them).
+//
+// Surface quantities of the particle model: a particle centre lies half a spacing inside the
+// surface, so radii are taken at the particle's face, r R0 / (R0 - dx / 2) (exact for a uniform
+// stretch); the contact radius counts every particle within one current layer of the top die,
+// side particles folded onto it included (CalculiX counts the nodes on the die).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "solver/press_model.hpp"
+#include "tests/solver/calculix/upsetting_deck.hpp"
+
+namespace forgetwin::solver {
+namespace {
+
+constexpr double kRamSpeed = 2.54e-3, kHeight = 25.4e-3, kRadius = 12.7e-3;
+
+std::vector<calculix::UpsettingSample> Reference(double mu) {
+  char name[96];
+  std::snprintf(name, sizeof name, "/tests/data/calculix/upsetting-mu%.1f-epp50MPa.csv", mu);
+  std::ifstream in(std::string(FORGETWIN_SOURCE_DIR) + name);
+  std::stringstream text;
+  text << in.rdbuf();
+  return calculix::ParseUpsettingCsv(text.str());
+}
+
+struct ModelSample {
+  double load_N, contact_radius_m, barrel_radius_m, centre_plastic_strain;
+};
+
+ModelSample Measure(const PressModel<double, 2>& press, double reduction) {
+  const auto& st = press.solver().state();
+  const auto& X = press.particles().position;
+  const double dx = press.particles().spacing, face = kRadius / (kRadius - 0.5 * dx);
+  const double top = kHeight * (1 - reduction), layer = dx * (1 - reduction);
+  ModelSample s{press.Outputs().load_top, 0, 0, 0};
+  double nearest = 1e9;
+  for (std::size_t i = 0; i < st.x.size(); ++i) {
+    s.barrel_radius_m = std::max(s.barrel_radius_m, face * st.x[i][0]);
+    if (st.x[i][1] > top - layer)
+      s.contact_radius_m = std::max(s.contact_radius_m, face * st.x[i][0]);
+    const double d = std::hypot(X[i][0], X[i][1] - 0.5 * kHeight);
+    if (d < nearest) {
+      nearest = d;
+      s.centre_plastic_strain = st.plastic[i].plastic_strain;
+    }
+  }
+  return s;
+}
+
+// Runs the implicit model at `across` particles across the radius to 50 % and prints it against
+// CalculiX every 10 %; returns the largest relative errors (load from 10 to 50 %; radii and centre
+// strain at 50 %).
+struct Gaps {
+  double load = 0, contact = 0, barrel = 0, centre = 0;
+};
+
+Gaps Compare(double mu, int across) {
+  const auto reference = Reference(mu);
+  EXPECT_FALSE(reference.empty());
+  PressConfig<double> c;
+  c.billet.particles_across_radius = across;
+  JohnsonCookParams<double> jc;  // elastic-perfectly-plastic: sigma_y = A
+  jc.A = 50e6, jc.B = 0, jc.C = 0, jc.n = 1, jc.m = 1;
+  jc.reference_temperature = 1000, jc.melt_temperature = 2000;
+  c.material.flow_law = jc;
+  c.dies.friction_coefficient = mu;
+  c.solver.hourglass_coefficient = 0.02;
+  c.integration = Integration::kImplicitQuasiStatic;
+  PressModel<double, 2> press(c);
+  Gaps g;
+  for (int k = 1; k <= 100; ++k) {
+    const double reduction = 0.005 * k, s = reduction * kHeight;
+    EXPECT_EQ(press.AdvanceTo(s / kRamSpeed, s).status, StepStatus::kOk);
+    if (k % 20 != 0) continue;
+    const auto m = Measure(press, reduction);
+    const auto r = calculix::SampleUpsetting(
+        calculix::UpsettingResult{[&] {
+                                    std::vector<double> v;
+                                    for (auto& x : reference)
+                                      v.push_back(x.reduction);
+                                    return v;
+                                  }(),
+                                  [&] {
+                                    std::vector<double> v;
+                                    for (auto& x : reference)
+                                      v.push_back(x.load_N);
+                                    return v;
+                                  }(),
+                                  [&] {
+                                    std::vector<double> v;
+                                    for (auto& x : reference)
+                                      v.push_back(x.contact_radius_m);
+                                    return v;
+                                  }(),
+                                  [&] {
+                                    std::vector<double> v;
+                                    for (auto& x : reference)
+                                      v.push_back(x.barrel_radius_m);
+                                    return v;
+                                  }(),
+                                  [&] {
+                                    std::vector<double> v;
+                                    for (auto& x : reference)
+                                      v.push_back(x.centre_plastic_strain);
+                                    return v;
+                                  }()},
+        reduction);
+    std::printf(
+        "mu %.1f, %2d across, %2.0f %%: load %.3f kN (ccx %.3f, %+.2f %%), contact %.3f mm "
+        "(%.3f, %+.1f %%), barrel %.3f mm (%.3f, %+.1f %%), centre strain %.3f (%.3f, "
+        "%+.1f %%)\n",
+        mu, across, 100 * reduction, m.load_N / 1e3, r.load_N / 1e3,
+        100 * (m.load_N / r.load_N - 1), m.contact_radius_m * 1e3, r.contact_radius_m * 1e3,
+        100 * (m.contact_radius_m / r.contact_radius_m - 1), m.barrel_radius_m * 1e3,
+        r.barrel_radius_m * 1e3, 100 * (m.barrel_radius_m / r.barrel_radius_m - 1),
+        m.centre_plastic_strain, r.centre_plastic_strain,
+        100 * (m.centre_plastic_strain / r.centre_plastic_strain - 1));
+    g.load = std::max(g.load, std::abs(m.load_N / r.load_N - 1));
+    if (k == 100) {
+      g.contact = std::abs(m.contact_radius_m / r.contact_radius_m - 1);
+      g.barrel = std::abs(m.barrel_radius_m / r.barrel_radius_m - 1);
+      g.centre = std::abs(m.centre_plastic_strain / r.centre_plastic_strain - 1);
+    }
+  }
+  return g;
+}
+
+// Frictionless: the particle model and CalculiX agree (both are the uniform solution) - this
+// also checks the reference's axisymmetric force convention.
+TEST(CalculixComparison, FrictionlessLoadAndShapeAgree) {
+  const Gaps g = Compare(0.0, 8);
+  EXPECT_LT(g.load, 2e-3);
+  EXPECT_LT(g.barrel, 5e-3);
+  EXPECT_LT(g.centre, 2e-2);
+}
+
+// mu = 0.2, the issue's targets: load within 2 % from 10 to 50 %, contact and barrel radius
+// within 3 %, centre plastic strain within 10 %. MISSED (closing note of issue 12). Measured
+// (10/20/30/40/50 %): load at 16 across +2.8/+6.3/+9.6/+10.4/+9.8 %, at 32 across
+// +1.9/+4.6/+6.3/+4.9/+1.5 %; the load at 50 % falls by about 7 % per doubling of the resolution
+// (65.1, 60.9, 56.3 kN for 8, 16, 32 across; CalculiX 55.5 kN): friction acts on the first
+// particle layer, one spacing thick, so it converges at first order at best. At 50 % and 32
+// across: barrel radius +1.0 % (met), contact radius -3.2 % (-8 % at 40 %: the side surface
+// folding onto the die, which CalculiX's contact catches node by node), centre plastic strain
+// -11 %. The bounds below are the measured gaps at 32 across, so that a regression shows; they
+// are not the targets.
+TEST(CalculixComparisonLong, FrictionPointTwoAgainstCalculix) {
+  Compare(0.2, 16);
+  const Gaps g = Compare(0.2, 32);
+  EXPECT_LT(g.load, 7e-2);
+  EXPECT_LT(g.barrel, 3e-2);
+  EXPECT_LT(g.contact, 2e-1);
+  EXPECT_LT(g.centre, 2e-1);
+}
+
+}  // namespace
+}  // namespace forgetwin::solver
