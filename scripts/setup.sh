@@ -14,6 +14,8 @@ packages=(
   clang-format
   # live LCM test in a private network namespace
   iproute2 util-linux
+  # independent finite-element reference (tests/solver/calculix)
+  calculix-ccx
 )
 
 missing=()

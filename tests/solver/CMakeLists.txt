@@ -39,3 +39,8 @@ forgetwin_add_test(NAME test_thermal SOURCES thermal_test.cpp LIBS ft_solver LAB
 # convergence, allocation and determinism (issue 12).
 forgetwin_add_test(NAME test_quasi_static SOURCES implicit/quasi_static_test.cpp LIBS ft_solver
   LABELS verification)
+add_subdirectory(calculix)
+
+# The implicit model against the CalculiX reference tables (issue 12); the friction case is long.
+forgetwin_add_test(NAME test_calculix_comparison SOURCES implicit/calculix_comparison_test.cpp
+  LIBS ft_solver ft_calculix_reference LABELS verification)
