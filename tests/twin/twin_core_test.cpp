@@ -282,5 +282,37 @@ TEST(TwinCore, ProcessingAllocatesNothing) {
   core->Stop("test");
 }
 
+// The twin on the implicit quasi-static model with heat on (issue 12; the main job's case at 6
+// across to stay quick under the sanitizers): after set-up, processing the faulty log allocates
+// nothing, two twins give the same bytes, and the solver never fails.
+TEST(TwinCore, ImplicitModelProcessesTheLogWithoutAllocatingAndRepeats) {
+  sim::Case c = sim::ReadCase(test::kSourceDir / "cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
+  c.press.billet.particles_across_radius = 6;
+  const std::vector<M> log = test::ReadLog(test::kFaultyLog);
+  auto run = [&](bool guarded) {
+    TwinCore core(c.press);
+    std::vector<P> out;
+    out.reserve(log.size());
+    for (std::size_t i = 0; i < 60; ++i) {
+      if (core.Process(log[i])) out.push_back(core.prediction());
+    }
+    forgetwin::test::HeapGuard guard("TwinCore::Process on the implicit model");
+    if (!guarded) guard.Release();
+    for (std::size_t i = 60; i < log.size(); ++i) {
+      if (core.Process(log[i])) out.push_back(core.prediction());
+    }
+    return out;
+  };
+  const auto a = run(true), b = run(false);
+  ASSERT_EQ(a.size(), b.size());
+  int forming = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_TRUE(Same(a[i].predicted_load_N, b[i].predicted_load_N)) << i;
+    EXPECT_NE(a[i].solver_status, P::SOLVER_FAILED) << i;
+    if (a[i].predicted_load_N > 1e4) ++forming;
+  }
+  EXPECT_GT(forming, 300);  // the stroke was predicted, not skipped
+}
+
 }  // namespace
 }  // namespace forgetwin::twin
