@@ -286,7 +286,8 @@ TEST(TwinCore, ProcessingAllocatesNothing) {
 // across to stay quick under the sanitizers): after set-up, processing the faulty log allocates
 // nothing, two twins give the same bytes, and the solver never fails.
 TEST(TwinCore, ImplicitModelProcessesTheLogWithoutAllocatingAndRepeats) {
-  sim::Case c = sim::ReadCase(test::kSourceDir / "cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
+  sim::Case c =
+      sim::ReadCase(test::kSourceDir / "cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
   c.press.billet.particles_across_radius = 6;
   const std::vector<M> log = test::ReadLog(test::kFaultyLog);
   auto run = [&](bool guarded) {

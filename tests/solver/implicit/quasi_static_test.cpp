@@ -235,8 +235,13 @@ TEST(QuasiStaticPress, RejectsWhatItDoesNotSupportNamingTheKey) {
   }
 }
 
-// Resolution with friction (mu = 0.3): the load at 50 % against particles across the radius;
-// from 16 to 32 across it moves by at most 1 % (the issue's target).
+// Resolution with friction (mu = 0.3): the load at 50 % against particles across the radius.
+// The issue's target is a change of at most 1 % from 16 to 32 across. FAILS (known, issue 12
+// closing note): measured 75.26 / 70.86 / 62.46 / 49.86 kN at 4 / 8 / 16 / 32 across, and at
+// 32 across the load falls below the frictionless one (50.67 kN), which friction cannot do: the
+// fine model loses stability late in the stroke, where the side folds onto the die (at mu = 0.2
+// it does not: 56.3 kN at 32 across against CalculiX's 55.5 kN). Kept failing, with the target,
+// so that the next change to friction or hourglass control is measured against it.
 TEST(QuasiStaticPressLong, FrictionLoadConvergesWithResolution) {
   std::vector<double> loads;
   for (int n : {4, 8, 16, 32}) {
@@ -250,6 +255,9 @@ TEST(QuasiStaticPressLong, FrictionLoadConvergesWithResolution) {
         static_cast<long long>(t.increments), static_cast<long long>(t.iterations),
         static_cast<long long>(t.tangents));
   }
+  const double frictionless = 50e6 * kArea / 0.5;
+  for (double load : loads)
+    EXPECT_GT(load, frictionless);
   EXPECT_NEAR(loads[3] / loads[2], 1.0, 1e-2);
 }
 
