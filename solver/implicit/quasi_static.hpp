@@ -44,7 +44,7 @@ template <typename S>
 struct QuasiStaticConfig {
   // Converged when the largest residual force is below this fraction of the mean die force per
   // particle across the die face (load / particles across the radius) [-].
-  S residual_tolerance = S(1e-5);
+  S residual_tolerance = S(1e-4);
   int max_iterations = 30;  // Newton iterations per increment
   // The tangent is kept (modified Newton: a back-substitution costs about as much as a residual,
   // a new tangent and factorisation some fifty times more) and rebuilt when an iteration
