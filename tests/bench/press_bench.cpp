@@ -22,19 +22,25 @@ sim::Case DefaultCase() {
                        "/cases/axial-673K-2.54mm_s-tabulated.toml");
 }
 
+// One stroke of the case from the reference state, in the twin's 10 ms samples.
+template <int Dim>
+void Stroke(PressModel<double, Dim>& press, const sim::Case& c) {
+  const double end_time = c.run.end_stroke / c.run.ram_speed;
+  const auto samples = static_cast<int>(std::ceil(end_time / kSampleInterval));
+  press.Reset(c.press.initial_temperature);
+  for (int k = 1; k <= samples; ++k) {
+    const double t = std::min(end_time, k * kSampleInterval);
+    press.AdvanceTo(t, c.run.ram_speed * t);
+  }
+  benchmark::DoNotOptimize(press.Outputs().load_top);
+}
+
 template <int Dim>
 void RunStrokes(benchmark::State& bench, const sim::Case& c) {
   PressModel<double, Dim> press(c.press);
   const double end_time = c.run.end_stroke / c.run.ram_speed;
-  const auto samples = static_cast<int>(std::ceil(end_time / kSampleInterval));
-  for (auto _ : bench) {
-    press.Reset(c.press.initial_temperature);
-    for (int k = 1; k <= samples; ++k) {
-      const double t = std::min(end_time, k * kSampleInterval);
-      press.AdvanceTo(t, c.run.ram_speed * t);
-    }
-    benchmark::DoNotOptimize(press.Outputs().load_top);
-  }
+  for (auto _ : bench)
+    Stroke(press, c);
   bench.counters["real_time_factor"] = benchmark::Counter(
       end_time * static_cast<double>(bench.iterations()), benchmark::Counter::kIsRate);
   bench.counters["particles"] = static_cast<double>(press.particles().size());
@@ -70,16 +76,10 @@ void BM_ImplicitCase(benchmark::State& bench) {
   PressModel<double, 2> press(c.press);
   press.implicit_solver()->SetClock(&Seconds);
   const double end_time = c.run.end_stroke / c.run.ram_speed;
-  const auto samples = static_cast<int>(std::ceil(end_time / kSampleInterval));
   std::int64_t strokes = 0;
   const double start = Seconds();
   for (auto _ : bench) {
-    press.Reset(c.press.initial_temperature);
-    for (int k = 1; k <= samples; ++k) {
-      const double t = std::min(end_time, k * kSampleInterval);
-      press.AdvanceTo(t, c.run.ram_speed * t);
-    }
-    benchmark::DoNotOptimize(press.Outputs().load_top);
+    Stroke(press, c);
     ++strokes;
   }
   const double wall = Seconds() - start;

@@ -18,6 +18,7 @@
 
 #include "solver/press_model.hpp"
 #include "tests/solver/calculix/upsetting_deck.hpp"
+#include "tests/solver/implicit/perfectly_plastic_billet.hpp"
 
 namespace forgetwin::solver {
 namespace {
@@ -31,6 +32,19 @@ std::vector<calculix::UpsettingSample> Reference(double mu) {
   std::stringstream text;
   text << in.rdbuf();
   return calculix::ParseUpsettingCsv(text.str());
+}
+
+// The table's rows as the columns SampleUpsetting interpolates.
+calculix::UpsettingResult AsResult(const std::vector<calculix::UpsettingSample>& rows) {
+  calculix::UpsettingResult r;
+  for (const auto& x : rows) {
+    r.reduction.push_back(x.reduction);
+    r.load_N.push_back(x.load_N);
+    r.contact_radius_m.push_back(x.contact_radius_m);
+    r.barrel_radius_m.push_back(x.barrel_radius_m);
+    r.centre_plastic_strain.push_back(x.centre_plastic_strain);
+  }
+  return r;
 }
 
 struct ModelSample {
@@ -67,54 +81,15 @@ struct Gaps {
 Gaps Compare(double mu, int across) {
   const auto reference = Reference(mu);
   EXPECT_FALSE(reference.empty());
-  PressConfig<double> c;
-  c.billet.particles_across_radius = across;
-  JohnsonCookParams<double> jc;  // elastic-perfectly-plastic: sigma_y = A
-  jc.A = 50e6, jc.B = 0, jc.C = 0, jc.n = 1, jc.m = 1;
-  jc.reference_temperature = 1000, jc.melt_temperature = 2000;
-  c.material.flow_law = jc;
-  c.dies.friction_coefficient = mu;
-  c.solver.hourglass_coefficient = 0.02;
-  c.integration = Integration::kImplicitQuasiStatic;
-  PressModel<double, 2> press(c);
+  PressModel<double, 2> press(test::PerfectlyPlasticBillet(across, mu));
+  const calculix::UpsettingResult table = AsResult(reference);
   Gaps g;
   for (int k = 1; k <= 100; ++k) {
     const double reduction = 0.005 * k, s = reduction * kHeight;
     EXPECT_EQ(press.AdvanceTo(s / kRamSpeed, s).status, StepStatus::kOk);
     if (k % 20 != 0) continue;
     const auto m = Measure(press, reduction);
-    const auto r = calculix::SampleUpsetting(
-        calculix::UpsettingResult{[&] {
-                                    std::vector<double> v;
-                                    for (auto& x : reference)
-                                      v.push_back(x.reduction);
-                                    return v;
-                                  }(),
-                                  [&] {
-                                    std::vector<double> v;
-                                    for (auto& x : reference)
-                                      v.push_back(x.load_N);
-                                    return v;
-                                  }(),
-                                  [&] {
-                                    std::vector<double> v;
-                                    for (auto& x : reference)
-                                      v.push_back(x.contact_radius_m);
-                                    return v;
-                                  }(),
-                                  [&] {
-                                    std::vector<double> v;
-                                    for (auto& x : reference)
-                                      v.push_back(x.barrel_radius_m);
-                                    return v;
-                                  }(),
-                                  [&] {
-                                    std::vector<double> v;
-                                    for (auto& x : reference)
-                                      v.push_back(x.centre_plastic_strain);
-                                    return v;
-                                  }()},
-        reduction);
+    const auto r = calculix::SampleUpsetting(table, reduction);
     std::printf(
         "mu %.1f, %2d across, %2.0f %%: load %.3f kN (ccx %.3f, %+.2f %%), contact %.3f mm "
         "(%.3f, %+.1f %%), barrel %.3f mm (%.3f, %+.1f %%), centre strain %.3f (%.3f, "

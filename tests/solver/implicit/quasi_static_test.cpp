@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "solver/press_model.hpp"
+#include "tests/solver/implicit/perfectly_plastic_billet.hpp"
 #include "tests/support/heap_guard.hpp"
 
 namespace forgetwin::solver {
@@ -20,16 +21,7 @@ constexpr double kArea = M_PI * kRadius * kRadius;
 
 PressConfig<double> PerfectlyPlastic(int across, double mu,
                                      Integration integration = Integration::kImplicitQuasiStatic) {
-  PressConfig<double> c;
-  c.billet.particles_across_radius = across;
-  JohnsonCookParams<double> jc;  // elastic-perfectly-plastic: sigma_y = A
-  jc.A = 50e6, jc.B = 0, jc.C = 0, jc.n = 1, jc.m = 1;
-  jc.reference_temperature = 1000, jc.melt_temperature = 2000;
-  c.material.flow_law = jc;
-  c.dies.friction_coefficient = mu;
-  c.solver.hourglass_coefficient = 0.02;  // with friction (README: the press model)
-  c.integration = integration;
-  return c;
+  return test::PerfectlyPlasticBillet(across, mu, integration);
 }
 
 // Drives the die at the ram speed in `samples` equal steps to `reduction` and returns the load
@@ -209,7 +201,7 @@ TEST(QuasiStaticPress, IncrementsAllocateNothingAndRepeatBitForBit) {
   LoadsAt(press, 0.2, 20, {});
   const auto first = StateBytes(press);
   {
-    test::HeapGuard guard;
+    forgetwin::test::HeapGuard guard;
     press.Reset(673.15);
     LoadsAt(press, 0.2, 20, {});
   }
