@@ -146,6 +146,8 @@ class PressModel {
   Solver& solver() { return solver_; }
   const PressConfig<S>& config() const { return config_; }
   const ReferenceParticles<S, Dim>& particles() const { return particles_; }
+  // The explicit time step [s]; with implicit integration the largest increment's time at the
+  // largest ram speed.
   S time_step() const { return dt_; }
   // Symmetry multiplier of the model's loads and volumes (4 for a quarter model, else 1).
   S symmetry_factor() const { return symmetry_factor_; }

@@ -145,10 +145,11 @@ int main(int argc, char** argv) {
                 channels.status.c_str());
     const twin::RamFilterConfig& filter = core->ram_filter_config();
     std::printf(
-        "forge-twin: case %s: %zu particles, time step %.4g s; ram filter window %.4g s, "
+        "forge-twin: case %s: %zu particles, %s %.4g s; ram filter window %.4g s, "
         "tau %.4g s; input stale after %.4g s\n",
-        o.case_path.c_str(), core->model().particles().size(), core->model().time_step(),
-        filter.window_s, filter.position_time_constant_s, filter.hold_s);
+        o.case_path.c_str(), core->model().particles().size(),
+        core->model().is_implicit() ? "implicit, largest increment" : "explicit, time step",
+        core->model().time_step(), filter.window_s, filter.position_time_constant_s, filter.hold_s);
     std::fflush(stdout);
     while (g_signal == 0) {
       if (lcm_handle_timeout(lcm, kPollMs) < 0 && g_signal == 0) {
