@@ -1,12 +1,20 @@
-# solver/: the pure SPH library (total-Lagrangian, and the classical updated-Lagrangian beside
-# it). No LCM, no clock, no file I/O, no globals.
+# solver/: the pure SPH library. No LCM, no clock, no file I/O, no globals. Grouped by concern:
+#   core/       scalar types, kernels, reference particles and the reference model (neighbour
+#               pairs, corrected gradients), whole-body sums, neighbour metrics, the cell list
+#   materials/  elastic laws, J2 thermo-viscoplasticity, flow-stress laws
+#   explicit/   the explicit solvers: total-Lagrangian (the seed's) and updated-Lagrangian
+#   implicit/   the implicit quasi-static integrator of the total-Lagrangian model (issue 12)
+#   contact/    flat rigid dies: symmetry planes, penalty, Coulomb friction
+#   heat/       conduction with CVODE, die contact and convection
+#   press/      the press model: billet, dies, heat and one of the integrators
+#   sim/        case files and the forge-sim program
 add_library(ft_solver STATIC
-  reference_model.cpp
+  core/reference_model.cpp
+  explicit/tlsph.cpp
+  explicit/ulsph.cpp
   implicit/quasi_static.cpp
-  thermal.cpp
-  tlsph.cpp
-  ulsph.cpp
-  press_model.cpp)
+  heat/thermal.cpp
+  press/press_model.cpp)
 target_include_directories(ft_solver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ft_solver PUBLIC Eigen3::Eigen SUNDIALS::cvode forgetwin_strict)
 add_subdirectory(sim)

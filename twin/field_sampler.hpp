@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "forgetwin/lcmt_twin_field.hpp"
-#include "solver/press_model.hpp"
+#include "solver/press/press_model.hpp"
 
 namespace forgetwin::twin {
 

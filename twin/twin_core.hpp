@@ -27,7 +27,7 @@
 #include "forgetwin/lcmt_twin_field.hpp"
 #include "forgetwin/lcmt_twin_prediction.hpp"
 #include "forgetwin/lcmt_twin_status.hpp"
-#include "solver/press_model.hpp"
+#include "solver/press/press_model.hpp"
 #include "twin/field_sampler.hpp"
 #include "twin/input_validator.hpp"
 #include "twin/ram_filter.hpp"

@@ -1,5 +1,5 @@
-// Least-squares calibration of the flow-stress laws of solver/flow_stress.hpp on measured flow
-// curves.
+// Least-squares calibration of the flow-stress laws of solver/materials/flow_stress.hpp on measured
+// flow curves.
 //
 // Every fit minimises the sum of squared RELATIVE stress errors, sigma_model/sigma_measured - 1,
 // with Eigen's Levenberg-Marquardt (unsupported/Eigen/NonLinearOptimization, central-difference
@@ -26,7 +26,7 @@
 
 #include "replay/calibrate/flow_curves.hpp"
 #include "replay/calibrate/flow_table.hpp"
-#include "solver/flow_stress.hpp"
+#include "solver/materials/flow_stress.hpp"
 
 namespace forgetwin::replay {
 

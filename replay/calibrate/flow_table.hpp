@@ -39,7 +39,7 @@
 #include <vector>
 
 #include "replay/calibrate/flow_curves.hpp"
-#include "solver/flow_stress.hpp"
+#include "solver/materials/flow_stress.hpp"
 
 namespace forgetwin::replay {
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "forgetwin/lcmt_press_measurement.hpp"
-#include "solver/press_model.hpp"
+#include "solver/press/press_model.hpp"
 #include "twin/input_validator.hpp"
 #include "twin/twin_core.hpp"
 

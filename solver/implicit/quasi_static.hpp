@@ -35,8 +35,8 @@
 
 #include <Eigen/Core>
 
+#include "solver/explicit/tlsph.hpp"
 #include "solver/implicit/fixed_pattern_ldlt.hpp"
-#include "solver/tlsph.hpp"
 
 namespace forgetwin::solver {
 

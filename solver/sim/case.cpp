@@ -195,7 +195,8 @@ void ReadCubicLattice(const Section& s, solver::BilletConfig<double>& b) {
   }
 }
 
-// The hexagonal-prism lattice (solver/particles.hpp, MakeHexagonalCylinder3D): a full cylinder.
+// The hexagonal-prism lattice (solver/core/particles.hpp, MakeHexagonalCylinder3D): a full
+// cylinder.
 void ReadHexagonalLattice(const Section& s, solver::BilletConfig<double>& b) {
   if (b.model != solver::BilletModel::kFull3D && b.model != solver::BilletModel::kLateral3D) {
     s.Bad(*s.Node("lattice"), "lattice", "\"cubic\" unless model is \"full-3d\" or \"lateral-3d\"");
@@ -310,7 +311,8 @@ void ReadMaterial(const Section& s, const CaseText& file, const std::filesystem:
   }
   const auto elastic = s.Choice("elastic_law", {"neo-hookean", "st-venant-kirchhoff"});
   if (elastic && (inline_law || material_file)) {
-    // With a flow law the elastic part is the plasticity's own Neo-Hookean (solver/plasticity.hpp).
+    // With a flow law the elastic part is the plasticity's own Neo-Hookean
+    // (solver/materials/plasticity.hpp).
     s.Bad(*s.Node("elastic_law"), "elastic_law",
           "no elastic_law with a flow law (it applies to an elastic billet only)");
   }
@@ -325,7 +327,7 @@ void ReadMaterial(const Section& s, const CaseText& file, const std::filesystem:
   }
 }
 
-// [solver]. The updated-Lagrangian formulation (solver/ulsph.hpp) has its own keys and no
+// [solver]. The updated-Lagrangian formulation (solver/explicit/ulsph.hpp) has its own keys and no
 // hourglass control; each formulation rejects the other's keys (they would have no effect), and
 // the updated-Lagrangian one the billets and dies it does not support, at the formulation key.
 void ReadSolver(const Section& s, solver::PressConfig<double>& press) {

@@ -13,7 +13,7 @@
 //   initial_temperature_C = 400.0    # uniform billet temperature [C]
 //
 //   [dies]                           # optional
-//   contact = "symmetry-plane"       # or "penalty" (solver/press_model.hpp, DieContact)
+//   contact = "symmetry-plane"       # or "penalty" (solver/press/press_model.hpp, DieContact)
 //   friction_coefficient = 0.0       # Coulomb mu in [0, 2] [-]
 //   penalty_factor = 0.5             # contact = "penalty" only: kappa of kappa E A_c / dx > 0
 //
@@ -27,8 +27,9 @@
 //                                       # elastic billet, then optionally
 //   elastic_law = "neo-hookean" | "st-venant-kirchhoff"
 //
-//   [solver]                         # optional; defaults of solver/tlsph.hpp
-//   formulation = "total-lagrangian" # or "updated-lagrangian": classical SPH (solver/ulsph.hpp),
+//   [solver]                         # optional; defaults of solver/explicit/tlsph.hpp
+//   formulation = "total-lagrangian" # or "updated-lagrangian": classical SPH
+//   (solver/explicit/ulsph.hpp),
 //                                    #   3-D billets (not quarter-3d), contact = "penalty" and no
 //                                    #   [thermal] table only
 //   integration = "explicit"        # or "implicit-quasi-static" (solver/implicit/): static
@@ -72,7 +73,7 @@
 #include <string>
 #include <string_view>
 
-#include "solver/press_model.hpp"
+#include "solver/press/press_model.hpp"
 
 namespace forgetwin::sim {
 

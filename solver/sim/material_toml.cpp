@@ -157,7 +157,8 @@ void Write(TomlWriter& w, const solver::TabulatedFlowParams<double>& p) {
   w.Key("law", "tabulated");
   w.Comment(
       "flow stress from the table: piecewise-linear in the strain, linear in ln(rate), linear in\n"
-      "T between the nodes; outside the table the end values are held (solver/flow_stress.hpp).\n"
+      "T between the nodes; outside the table the end values are held "
+      "(solver/materials/flow_stress.hpp).\n"
       "stress_MPa holds one row per (temperature, strain rate), temperature-major: row\n"
       "i * len(strain_rates_per_s) + j is temperatures_K[i] and strain_rates_per_s[j], one\n"
       "value per entry of strains");

@@ -30,7 +30,7 @@
 #include <string>
 #include <string_view>
 
-#include "solver/flow_stress.hpp"
+#include "solver/materials/flow_stress.hpp"
 
 namespace forgetwin::sim {
 

@@ -11,7 +11,7 @@
 #include <functional>
 #include <string>
 
-#include "solver/press_model.hpp"
+#include "solver/press/press_model.hpp"
 #include "solver/sim/case.hpp"
 #include "solver/sim/vtk.hpp"
 
@@ -56,7 +56,7 @@ struct RunSummary {
   double time_step = 0;               // solver step [s]
   std::size_t particles = 0;
   solver::Formulation formulation = solver::Formulation::kTotalLagrangian;
-  // Numerical fracture and clustering over the output times (solver/neighbour_metrics.hpp):
+  // Numerical fracture and clustering over the output times (solver/core/neighbour_metrics.hpp):
   double max_neighbour_ratio = 1;        // largest current / initial nearest-neighbour distance [-]
   double min_neighbour_ratio = 1;        // smallest one [-]
   double max_bond_stretch = 1;           // largest stretch of an initial nearest-neighbour bond [-]

@@ -1,10 +1,11 @@
 // The seed's Table 2 here (issue 8): its lateral compression (Section 6.2,
 // cases/lateral-30mm_s-table1.toml: the 5313-particle hexagonal-prism billet on its side between
 // penalty dies, Table 1 Johnson-Cook at 400 C, 30 mm/s) for the same number of steps in the
-// total-Lagrangian press model and in the classical updated-Lagrangian one (solver/ulsph.hpp:
-// neighbour search, kernel gradients and the correction every step). Same billet, dies, material,
-// mass scaling and time step. The figure is the counter steps_per_second; the seed measured
-// 2.54x (4 h 04 min against 1 h 36 min) for the total-Lagrangian scheme.
+// total-Lagrangian press model and in the classical updated-Lagrangian one
+// (solver/explicit/ulsph.hpp: neighbour search, kernel gradients and the correction every step).
+// Same billet, dies, material, mass scaling and time step. The figure is the counter
+// steps_per_second; the seed measured 2.54x (4 h 04 min against 1 h 36 min) for the
+// total-Lagrangian scheme.
 //
 // One iteration advances the press by kStepsPerIteration steps, continuing the stroke from where
 // the last one stopped (the first 20 iterations cover the first 12 % of the stroke, contact

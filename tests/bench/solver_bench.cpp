@@ -4,7 +4,7 @@
 // radius: 9 gives 4,572 particles in 3-D (dx = 1.41 mm).
 #include <benchmark/benchmark.h>
 
-#include "solver/tlsph.hpp"
+#include "solver/explicit/tlsph.hpp"
 
 namespace forgetwin::solver {
 namespace {

@@ -1,4 +1,4 @@
-// Cost of one HeatConduction::Advance() (solver/thermal.hpp) on the explicit path (dt = 0.5
+// Cost of one HeatConduction::Advance() (solver/heat/thermal.hpp) on the explicit path (dt = 0.5
 // dt_T, one forward-Euler step) and on the CVODE path (dt = 100 dt_T), for the seed's billet
 // (radius 12.7 mm, height 25.4 mm) in axisymmetry and in 3-D (h = 1.05 dx), 7075 at 400 C
 // (k 150 W/m/K, c 960 J/kg/K, rho 2810 kg/m^3), dies at 200 C (h = 2e4 W/m^2/K) on both ends,
@@ -17,7 +17,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "solver/thermal.hpp"
+#include "solver/heat/thermal.hpp"
 
 namespace forgetwin::solver {
 namespace {

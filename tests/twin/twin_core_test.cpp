@@ -136,7 +136,7 @@ TEST(TwinCore, FaultyLogPredictsTheCleanLogsLoads) {
   RecordProperty("worst_relative_load_difference", std::to_string(worst));
 }
 
-// When the ram reverses, the top die lets go of the billet (solver/press_model.hpp): the
+// When the ram reverses, the top die lets go of the billet (solver/press/press_model.hpp): the
 // predicted load falls to about zero within 0.2 s and does not turn into tension: one 10 ms
 // sample of the release transient dips to -0.89 kN (1.2 % of the 75 kN peak), then it settles;
 // the bilateral die it replaces held -68 kN.

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/press_model.hpp"
+#include "solver/press/press_model.hpp"
 #include "tests/solver/calculix/upsetting_deck.hpp"
 #include "tests/solver/implicit/perfectly_plastic_billet.hpp"
 

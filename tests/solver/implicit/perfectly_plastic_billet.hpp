@@ -4,7 +4,7 @@
 // coefficient 0.02 (the README's value with friction).
 #pragma once
 
-#include "solver/press_model.hpp"
+#include "solver/press/press_model.hpp"
 
 namespace forgetwin::solver::test {
 

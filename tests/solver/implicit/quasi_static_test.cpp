@@ -9,7 +9,7 @@
 #include <cstring>
 #include <vector>
 
-#include "solver/press_model.hpp"
+#include "solver/press/press_model.hpp"
 #include "tests/solver/implicit/perfectly_plastic_billet.hpp"
 #include "tests/support/heap_guard.hpp"
 

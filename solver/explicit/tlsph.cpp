@@ -1,0 +1,347 @@
+#include "solver/explicit/tlsph.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "solver/core/diagnostics.hpp"
+
+namespace forgetwin::solver {
+
+const char* ToString(StepStatus status) {
+  switch (status) {
+    case StepStatus::kOk:
+      return "ok";
+    case StepStatus::kNonFinite:
+      return "non-finite value";
+    case StepStatus::kJacobianOutOfRange:
+      return "det F out of range";
+    case StepStatus::kConstitutiveFailure:
+      return "constitutive update did not converge";
+    case StepStatus::kThermalFailure:
+      return "thermal step failed";
+    case StepStatus::kNeighbourCapacityExceeded:
+      return "neighbour capacity exceeded";
+    case StepStatus::kCellCapacityExceeded:
+      return "cell capacity exceeded";
+    case StepStatus::kIncrementFailed:
+      return "implicit increment did not converge";
+  }
+  return "unknown";
+}
+
+template <typename S, int Dim>
+TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
+                                 const Material<S>& material, const SolverConfig<S>& config)
+    : model_(BuildReferenceModel(particles, config.kernel)),
+      material_(material),
+      config_(config),
+      lame_(LameFromYoung(material.youngs_modulus, material.poisson_ratio)) {
+  if (!(material.density > S(0))) {
+    throw std::invalid_argument("material: density must be > 0 kg/m^3, got " +
+                                std::to_string(double(material.density)));
+  }
+  if (!(config.mass_scaling >= S(1))) {
+    throw std::invalid_argument("solver: mass_scaling must be >= 1, got " +
+                                std::to_string(double(config.mass_scaling)));
+  }
+  if (!(config.cfl > S(0) && config.cfl <= S(1))) {
+    throw std::invalid_argument("solver: cfl must be in (0, 1], got " +
+                                std::to_string(double(config.cfl)));
+  }
+  top_plane_ = particles.top_plane;
+  density_scaled_ = material.density * config.mass_scaling;
+  wave_speed_ = std::sqrt(lame_.p_wave() / density_scaled_);
+  const std::size_t n = model_.size();
+  mass_.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    mass_[i] = density_scaled_ * model_.volume[i];
+  state_.x = model_.position;
+  state_.v.assign(n, Vec<S, Dim>::Zero());
+  state_.f.assign(n, Vec<S, Dim>::Zero());
+  state_.F.assign(n, Mat3<S>::Identity());
+  state_.P.assign(n, Mat3<S>::Zero());
+  state_.work_density.assign(n, S(0));
+  state_.plastic.assign(n, PlasticPoint<S>{});
+  state_.temperature.assign(n, S(293.15));
+  state_.heat_source.assign(n, S(0));
+  state_.plastic_work.assign(n, S(0));
+  q_.assign(n, Mat<S, Dim>::Zero());
+  hoop_.assign(n, S(0));
+  pair_error_.assign(model_.pair_count(), S(0));
+  F_old_.assign(n, Mat3<S>::Identity());
+  P_old_.assign(n, Mat3<S>::Zero());
+  SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
+                  [](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); });
+}
+
+template <typename S, int Dim>
+int TlsphSolver<S, Dim>::AddVelocityConstraint(VelocityConstraint<S, Dim> constraint) {
+  for (auto i : constraint.particles) {
+    if (i >= size()) {
+      throw std::invalid_argument("velocity constraint: particle index " + std::to_string(i) +
+                                  " >= particle count " + std::to_string(size()));
+    }
+  }
+  constraints_.push_back(std::move(constraint));
+  return static_cast<int>(constraints_.size()) - 1;
+}
+
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::SetConstraintVelocity(int index, const Vec<S, Dim>& velocity) {
+  constraints_[static_cast<std::size_t>(index)].velocity = velocity;
+}
+
+// Eq. (12): F_i = I + sum_p (u_j - u_i) (x) g_p = sum_p x_ij (x) g_p, because the corrected
+// gradients satisfy sum_p X_ij (x) g_p = I (Eq. 13). With hourglass control on, the pair errors
+// of the same particle follow while its pairs are still in cache.
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ComputeDeformationGradient() {
+  const auto& m = model_;
+  const bool hourglass = config_.hourglass_coefficient != S(0);
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Vec<S, Dim> xi = state_.x[i];
+    Mat<S, Dim> f = Mat<S, Dim>::Zero();
+    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
+      f.noalias() += PairVector(p, xi) * m.pair_g[p].transpose();
+    }
+    F_old_[i] = state_.F[i];
+    Mat3<S>& F = state_.F[i];
+    F.setIdentity();
+    F.template topLeftCorner<Dim, Dim>() = f;
+    if (m.geometry == Geometry::kAxisymmetric) F(2, 2) = xi[0] / m.position[i][0];  // F_tt = r/R
+    if (hourglass) ComputeHourglassErrors(i, f);
+  }
+}
+
+// Constitutive update and the per-particle force factors Q_i = V0_i P_i. dt = 0 evaluates the
+// stress of the current F without advancing the plastic state (set-up).
+template <typename S, int Dim>
+StepReport TlsphSolver<S, Dim>::UpdateStress(S dt) {
+  StepReport report;
+  auto raise = [&report](StepStatus status, std::size_t i) {
+    if (report.status == StepStatus::kOk) report = {status, static_cast<std::int32_t>(i)};
+  };
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Mat3<S>& F = state_.F[i];
+    const S J = F.determinant();
+    if (!(J > config_.min_jacobian && J < config_.max_jacobian)) {
+      raise(std::isfinite(J) ? StepStatus::kJacobianOutOfRange : StepStatus::kNonFinite, i);
+      continue;  // keep the last good stress; the caller stops on the status
+    }
+    P_old_[i] = state_.P[i];
+    if (material_.flow_law && dt > S(0)) {
+      const auto r = J2ReturnMapping(lame_, *material_.flow_law, F_old_[i], F,
+                                     state_.temperature[i], dt, state_.plastic[i]);
+      if (!r.converged) raise(StepStatus::kConstitutiveFailure, i);
+      state_.P[i] = r.P;
+      state_.plastic_work[i] += r.dissipation;
+      state_.heat_source[i] = material_.taylor_quinney * r.dissipation / dt;
+    } else if (material_.flow_law) {
+      PlasticPoint<S> frozen = state_.plastic[i];  // dt = 0: stress only
+      state_.P[i] =
+          J2ReturnMapping(lame_, *material_.flow_law, F, F, state_.temperature[i], S(1), frozen).P;
+    } else {
+      state_.P[i] = ElasticFirstPiola(material_.elastic_law, lame_, F);
+    }
+    // Stress work, trapezoidal in F: int P : dF.
+    state_.work_density[i] += S(0.5) * (P_old_[i] + state_.P[i]).cwiseProduct(F - F_old_[i]).sum();
+    q_[i] = model_.volume[i] * state_.P[i].template topLeftCorner<Dim, Dim>();
+    if (model_.geometry == Geometry::kAxisymmetric) {
+      hoop_[i] = model_.volume[i] * state_.P[i](2, 2) / model_.position[i][0];
+    }
+  }
+  return report;
+}
+
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ResetToReference(S kelvin) {
+  state_.time = S(0);
+  state_.steps = 0;
+  std::fill(state_.plastic.begin(), state_.plastic.end(), PlasticPoint<S>{});
+  std::fill(state_.heat_source.begin(), state_.heat_source.end(), S(0));
+  std::fill(state_.plastic_work.begin(), state_.plastic_work.end(), S(0));
+  std::fill(state_.F.begin(), state_.F.end(), Mat3<S>::Identity());
+  std::fill(state_.P.begin(), state_.P.end(), Mat3<S>::Zero());
+  SetUniformTemperature(kelvin);
+  SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
+                  [](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); });
+}
+
+// Hourglass control (Ganzenmueller, CMAME 286, 2015): the error of the pair vector against the
+// smooth field, F_i X_ij - x_ij, projected on the current pair direction and divided by |x_ij|,
+// d_ij = (F_i X_ij - x_ij) . x_ij / |x_ij|^2 [-]. Computed once per pair here so that the force
+// loop needs only d of the reverse pair, not the neighbour's F.
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ComputeHourglassErrors(std::size_t i, const Mat<S, Dim> Fi) {
+  // F_i by value and raw pointers held in locals: the store to pair_error could alias them, and
+  // the compiler would reload them on every pair.
+  const auto& m = model_;
+  const Vec<S, Dim>* const x = state_.x.data();
+  const Vec<S, Dim>* const dX = m.pair_dX.data();
+  const std::int32_t* const pair_j = m.pair_j.data();
+  S* const error = pair_error_.data();
+  const Vec<S, Dim> xi = x[i];
+  const bool images = m.has_images;
+  for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
+    const Vec<S, Dim> xij = images ? PairVector(p, xi) : Vec<S, Dim>(x[pair_j[p]] - xi);
+    const Vec<S, Dim> e = Fi * dX[p] - xij;
+    error[p] = e.dot(xij) / xij.squaredNorm();
+  }
+}
+
+// Eqs. (20)-(21) in gather form, plus the pair forces of hourglass control and Monaghan
+// artificial viscosity, each antisymmetric and central so that momentum is conserved.
+// kImages = false drops the mirror signs for models without symmetry planes.
+template <typename S, int Dim>
+template <bool kHourglass, bool kViscosity, bool kImages>
+void TlsphSolver<S, Dim>::ComputeInternalForces() {
+  const auto& m = model_;
+  // The pair force -alpha E w_hg (d_ij + d_ji) / 2 x_ij: d_ij + d_ji is the error of the
+  // averaged gradient (F_i + F_j) X_ij / 2 - x_ij along the pair.
+  const S hourglass_stiffness = S(0.5) * config_.hourglass_coefficient * material_.youngs_modulus;
+  const S h = m.smoothing_length;
+  const S rho_c = density_scaled_ * wave_speed_;
+  for (std::size_t i = 0; i < size(); ++i) {
+    const Vec<S, Dim> xi = state_.x[i];
+    const Vec<S, Dim> vi = state_.v[i];
+    Vec<S, Dim> f = q_[i] * m.gradient_sum[i];
+    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
+      const auto j = static_cast<std::size_t>(m.pair_j[p]);
+      if constexpr (kImages) {
+        f -= m.pair_sign[p].cwiseProduct(q_[j] * m.pair_g_rev[p]);
+      } else {
+        f.noalias() -= q_[j] * m.pair_g_rev[p];
+      }
+      if constexpr (kHourglass || kViscosity) {
+        Vec<S, Dim> xij = state_.x[j];
+        if constexpr (kImages) {
+          xij = m.pair_sign[p].cwiseProduct(xij) + top_plane_ * m.pair_offset_unit[p];
+        }
+        xij -= xi;
+        S pair_force = S(0);  // along x_ij, divided by |x_ij| [N/m]
+        if constexpr (kHourglass) {
+          pair_force += hourglass_stiffness * m.pair_hourglass_weight[p] *
+                        (pair_error_[p] + pair_error_[m.pair_reverse[p]]);
+        }
+        if constexpr (kViscosity) {
+          Vec<S, Dim> vij = state_.v[j];
+          if constexpr (kImages) {
+            vij = m.pair_sign[p].cwiseProduct(vij) + top_plane_velocity_ * m.pair_offset_unit[p];
+          }
+          const S vdotx = (vij - vi).dot(xij);
+          if (vdotx < S(0)) {
+            const S r2 = xij.squaredNorm();
+            const S mu = h * vdotx / (r2 + S(0.01) * h * h);  // [m/s]
+            const S pi = rho_c * (-config_.viscosity_linear * mu) +
+                         density_scaled_ * config_.viscosity_quadratic * mu * mu;  // [Pa]
+            pair_force += pi * m.pair_viscosity_weight[p] / std::sqrt(r2);
+          }
+        }
+        f -= pair_force * xij;
+      }
+    }
+    if (m.geometry == Geometry::kAxisymmetric) f[0] -= hoop_[i];
+    state_.f[i] = f + mass_[i] * body_acceleration_;
+  }
+}
+
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ComputeForces() {
+  const bool hourglass = config_.hourglass_coefficient != S(0);
+  const bool viscosity = config_.viscosity_linear != S(0) || config_.viscosity_quadratic != S(0);
+  // Dispatch once per step to the loop specialised for this configuration.
+  const int key = (hourglass ? 4 : 0) + (viscosity ? 2 : 0) + (model_.has_images ? 1 : 0);
+  switch (key) {
+    case 0:
+      ComputeInternalForces<false, false, false>();
+      break;
+    case 1:
+      ComputeInternalForces<false, false, true>();
+      break;
+    case 2:
+      ComputeInternalForces<false, true, false>();
+      break;
+    case 3:
+      ComputeInternalForces<false, true, true>();
+      break;
+    case 4:
+      ComputeInternalForces<true, false, false>();
+      break;
+    case 5:
+      ComputeInternalForces<true, false, true>();
+      break;
+    case 6:
+      ComputeInternalForces<true, true, false>();
+      break;
+    default:
+      ComputeInternalForces<true, true, true>();
+      break;
+  }
+}
+
+// Eq. (28), split in two half kicks (velocity Verlet, equivalent to the leapfrog).
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::Kick(S half_dt) {
+  for (std::size_t i = 0; i < size(); ++i)
+    state_.v[i] += (half_dt / mass_[i]) * state_.f[i];
+}
+
+// Eq. (29).
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::Drift(S dt) {
+  for (std::size_t i = 0; i < size(); ++i)
+    state_.x[i] += dt * state_.v[i];
+}
+
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ApplyConstraints() {
+  for (const auto& c : constraints_) {
+    for (auto i : c.particles) {
+      for (int a = 0; a < Dim; ++a) {
+        if (c.constrained[static_cast<std::size_t>(a)]) state_.v[i][a] = c.velocity[a];
+      }
+    }
+  }
+}
+
+template <typename S, int Dim>
+S TlsphSolver<S, Dim>::KineticEnergy() const {
+  return KineticEnergyOf<S, Dim>(mass_, state_.v);
+}
+
+template <typename S, int Dim>
+S TlsphSolver<S, Dim>::StrainEnergy() const {
+  S e = S(0);
+  for (std::size_t i = 0; i < size(); ++i) {
+    e += model_.volume[i] * ElasticEnergyDensity(material_.elastic_law, lame_, state_.F[i]);
+  }
+  return e;
+}
+
+template <typename S, int Dim>
+S TlsphSolver<S, Dim>::WorkEnergy() const {
+  return VolumeIntegral(model_.volume, state_.work_density);
+}
+
+template <typename S, int Dim>
+S TlsphSolver<S, Dim>::PlasticWork() const {
+  return VolumeIntegral(model_.volume, state_.plastic_work);
+}
+
+template <typename S, int Dim>
+Vec<S, Dim> TlsphSolver<S, Dim>::LinearMomentum() const {
+  return LinearMomentumOf<S, Dim>(mass_, state_.v);
+}
+
+template <typename S, int Dim>
+Vec<S, 3> TlsphSolver<S, Dim>::AngularMomentum() const {
+  return AngularMomentumOf<S, Dim>(mass_, state_.x, state_.v);
+}
+
+template class TlsphSolver<float, 2>;
+template class TlsphSolver<float, 3>;
+template class TlsphSolver<double, 2>;
+template class TlsphSolver<double, 3>;
+
+}  // namespace forgetwin::solver

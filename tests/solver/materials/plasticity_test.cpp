@@ -1,0 +1,178 @@
+// J2 thermo-viscoplastic return mapping (solver/materials/plasticity.hpp): homogeneous uniaxial
+// compression of a material point against the flow laws, adiabatic heating, and the solver's small
+// block.
+#include "solver/materials/plasticity.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solver/explicit/tlsph.hpp"
+
+namespace forgetwin::solver {
+namespace {
+
+const LameConstants<double> kAluminium = LameFromYoung(70e9, 0.33);
+
+struct UniaxialResult {
+  double axial_stress;  // Cauchy, compressive positive [Pa]
+  double plastic_strain, plastic_rate;
+  double work;  // int sigma d(eps) per current volume, compressive positive [J/m^3]
+};
+
+// Compresses a material point to a true strain at a constant true strain rate, stress-free
+// laterally (the lateral stretch found by a secant iteration each step).
+UniaxialResult CompressMaterialPoint(const FlowLaw<double>& law, double strain, double rate,
+                                     double temperature, int steps = 800,
+                                     double* temperature_rise = nullptr, double rho_c = 0) {
+  PlasticPoint<double> point;
+  Mat3<double> F_old = Mat3<double>::Identity();
+  double lateral = 1.0, work = 0, previous_axial = 0, T = temperature;
+  const double dt = strain / rate / steps;
+  UniaxialResult out{};
+  for (int s = 1; s <= steps; ++s) {
+    const double axial = std::exp(-rate * dt * s);
+    auto lateral_stress = [&](double a, PlasticPoint<double> p, ReturnMappingResult<double>* r) {
+      const Mat3<double> F = Eigen::Vector3d(a, a, axial).asDiagonal();
+      *r = J2ReturnMapping(kAluminium, law, F_old, F, T, dt, p);
+      const Mat3<double> sigma = r->P * F.transpose() / F.determinant();
+      return sigma(0, 0);
+    };
+    ReturnMappingResult<double> r;
+    double a0 = lateral, a1 = lateral * (1 + 1e-4);
+    double f0 = lateral_stress(a0, point, &r), f1 = lateral_stress(a1, point, &r);
+    for (int it = 0; it < 30 && std::abs(f1) > 1e-6 && f1 != f0; ++it) {
+      const double a2 = a1 - f1 * (a1 - a0) / (f1 - f0);
+      a0 = a1, f0 = f1, a1 = a2;
+      f1 = lateral_stress(a1, point, &r);
+    }
+    lateral = a1;
+    const Mat3<double> F = Eigen::Vector3d(lateral, lateral, axial).asDiagonal();
+    r = J2ReturnMapping(kAluminium, law, F_old, F, T, dt, point);
+    EXPECT_TRUE(r.converged);
+    const double sigma_axial = -(r.P * F.transpose() / F.determinant())(2, 2);
+    work += 0.5 * (sigma_axial + previous_axial) * rate * dt;
+    previous_axial = sigma_axial;
+    if (temperature_rise) T += 0.9 * r.dissipation / F.determinant() / rho_c;
+    F_old = F;
+    out = {sigma_axial, point.plastic_strain, point.plastic_rate, work};
+  }
+  if (temperature_rise) *temperature_rise = T - temperature;
+  return out;
+}
+
+void ExpectFlowStressFollowsTheLaw(const FlowLaw<double>& law) {
+  // Several (strain, rate, temperature): the axial Cauchy stress within 0.5 % of the law at the
+  // point's plastic strain and rate.
+  for (double strain : {0.1, 0.4, 0.7})
+    for (double rate : {0.01, 1.0, 10.0})
+      for (double T : {573.0, 673.0, 723.0}) {
+        const auto r = CompressMaterialPoint(law, strain, rate, T);
+        const double expected = Evaluate(law, r.plastic_strain, r.plastic_rate, T);
+        EXPECT_NEAR(r.axial_stress / expected, 1.0, 5e-3)
+            << "strain " << strain << " rate " << rate << " T " << T;
+        EXPECT_NEAR(r.plastic_rate / rate, 1.0, 2e-2);
+      }
+}
+
+TEST(J2ReturnMapping, UniaxialCompressionFollowsJohnsonCookEq31) {
+  ExpectFlowStressFollowsTheLaw(SeedTable1JohnsonCook<double>());
+}
+
+TEST(J2ReturnMapping, UniaxialCompressionFollowsHenselSpittel) {
+  HenselSpittelParams<double> hs;  // a plausible hot-working set (T in C inside the law)
+  hs.A = 600e6, hs.m1 = -0.0025, hs.m2 = 0.05, hs.m3 = 0.12, hs.m4 = -0.004, hs.m7 = -0.3;
+  ExpectFlowStressFollowsTheLaw(hs);
+}
+
+TEST(J2ReturnMapping, UniaxialCompressionFollowsZenerHollomon) {
+  ZenerHollomonParams<double> zh;
+  zh.alpha_per_Pa = {0.015e-6, 0, 0, 0, 0, 0};
+  zh.n = {5.0, 0, 0, 0, 0, 0};
+  zh.activation_energy_J_per_mol = {150e3, 0, 0, 0, 0, 0};
+  zh.ln_A = {22.0, 0, 0, 0, 0, 0};
+  ExpectFlowStressFollowsTheLaw(zh);
+}
+
+// A table sampled from a Hensel-Spittel set on a coarse grid, rising from zero stress at strain
+// 0: the flow stress has kinks at every node (strain, rate and temperature), which the
+// safeguarded Newton iteration must cross; CompressMaterialPoint expects convergence every step.
+TEST(J2ReturnMapping, UniaxialCompressionFollowsATabulatedLawAcrossItsKinks) {
+  HenselSpittelParams<double> hs;
+  hs.A = 600e6, hs.m1 = -0.0025, hs.m2 = 0.05, hs.m3 = 0.12, hs.m4 = -0.004, hs.m7 = -0.3;
+  TabulatedFlowParams<double> table;
+  table.temperatures = {550.0, 650.0, 750.0};          // K
+  table.strain_rates = {0.005, 0.05, 0.5, 5.0, 50.0};  // 1/s
+  table.strains = {0.0, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45, 0.6, 0.8};
+  for (double T : table.temperatures)
+    for (double rate : table.strain_rates)
+      for (double eps : table.strains)
+        table.stress.push_back(eps == 0.0 ? 0.0 : FlowStress(hs, eps, rate, T));
+  ExpectFlowStressFollowsTheLaw(table);
+}
+
+TEST(J2ReturnMapping, AdiabaticHeatingMatchesPlasticWork) {
+  // dT = beta int sigma d(eps) / (rho c), within 1 % (the elastic energy is a small part).
+  const double rho_c = 2810.0 * 960.0, rise_expected_factor = 0.9 / rho_c;
+  double rise = 0;
+  const auto r =
+      CompressMaterialPoint(SeedTable1JohnsonCook<double>(), 0.7, 1.0, 673.0, 1400, &rise, rho_c);
+  EXPECT_GT(rise, 1.0);
+  EXPECT_NEAR(rise / (rise_expected_factor * r.work), 1.0, 1e-2);
+}
+
+TEST(J2ReturnMapping, ElasticStepKeepsThePlasticState) {
+  PlasticPoint<double> point;
+  Mat3<double> F = Mat3<double>::Identity();
+  F(2, 2) = 0.9999;  // 1e-4 strain: 7 MPa, far below the 400 C yield stress
+  const auto r = J2ReturnMapping(kAluminium, FlowLaw<double>(SeedTable1JohnsonCook<double>()),
+                                 Mat3<double>(Mat3<double>::Identity()), F, 673.0, 1e-3, point);
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(point.plastic_strain, 0.0);
+  EXPECT_EQ(r.dissipation, 0.0);
+}
+
+TEST(J2ReturnMapping, SolverBlockMatchesTheMaterialPoint) {
+  // A small block whose every particle follows the homogeneous velocity v = L x: each particle's
+  // stress equals the material point's under the same F history (1e-9 relative).
+  const auto particles = MakeBox<double, 3>(Geometry::kThreeD, Vec<double, 3>::Zero(),
+                                            Vec<double, 3>::Constant(4e-3), 1e-3);
+  Material<double> material;
+  material.flow_law = SeedTable1JohnsonCook<double>();
+  SolverConfig<double> config;
+  config.kernel.h_over_dx = 1.05;
+  TlsphSolver<double, 3> solver(particles, material, config);
+  solver.SetUniformTemperature(673.0);
+  const double rate = 0.5;  // [1/s] in z, lateral rate/2: isochoric
+  for (std::uint32_t i = 0; i < solver.size(); ++i) {
+    VelocityConstraint<double, 3> c;
+    c.particles = {i};
+    c.constrained = {true, true, true};
+    c.velocity =
+        Vec<double, 3>(0.5 * rate * particles.position[i][0], 0.5 * rate * particles.position[i][1],
+                       -rate * particles.position[i][2]);
+    solver.AddVelocityConstraint(c);
+  }
+  PlasticPoint<double> point;
+  Mat3<double> F_old = Mat3<double>::Identity();
+  const double dt = 2e-4;
+  ReturnMappingResult<double> expected;
+  for (int s = 0; s < 500; ++s) {
+    // Exact F of the drift x += dt v with constant v = L X: F = I + t L.
+    const double t = dt * (s + 1);
+    const Mat3<double> F =
+        Eigen::Vector3d(1 + 0.5 * rate * t, 1 + 0.5 * rate * t, 1 - rate * t).asDiagonal();
+    expected = J2ReturnMapping(kAluminium, *material.flow_law, F_old, F, 673.0, dt, point);
+    F_old = F;
+    ASSERT_EQ(solver.Step(dt).status, StepStatus::kOk);
+  }
+  for (std::size_t i = 0; i < solver.size(); ++i) {
+    ASSERT_LT((solver.state().P[i] - expected.P).norm(), 1e-9 * expected.P.norm()) << i;
+    ASSERT_NEAR(solver.state().plastic[i].plastic_strain, point.plastic_strain, 1e-9);
+  }
+  EXPECT_NEAR(solver.state().heat_source[0], 0.9 * expected.dissipation / dt,
+              1e-9 * solver.state().heat_source[0]);
+}
+
+}  // namespace
+}  // namespace forgetwin::solver
