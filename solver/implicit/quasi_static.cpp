@@ -227,15 +227,10 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
   matrix_.setFromTriplets(upper.begin(), upper.end());
   matrix_.makeCompressed();
   auto slot_of = [this](int dof_a, int dof_b) -> std::int32_t {
-    int r = permuted_[static_cast<std::size_t>(dof_a)],
-        c = permuted_[static_cast<std::size_t>(dof_b)];
-    if (r > c) std::swap(r, c);
-    const int* begin = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c];
-    const int* end = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c + 1];
-    const int* it = std::lower_bound(begin, end, r);
-    if (it == end || *it != r)
-      throw std::logic_error("implicit: tangent pattern is missing an entry");
-    return static_cast<std::int32_t>(it - matrix_.innerIndexPtr());
+    const int e = EntryOf(permuted_[static_cast<std::size_t>(dof_a)],
+                          permuted_[static_cast<std::size_t>(dof_b)]);
+    if (e < 0) throw std::logic_error("implicit: tangent pattern is missing an entry");
+    return e;
   };
   diagonal_.resize(static_cast<std::size_t>(dofs_));
   for (int d = 0; d < dofs_; ++d)
@@ -260,14 +255,8 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
   plane_entry_.assign(n * Dim, -1);
   for (std::size_t i = 0; i < n; ++i) {
     for (int a = 0; a < Dim; ++a) {
-      int r = permuted_[i * Dim + static_cast<std::size_t>(a)], c = plane_dof_;
-      if (r > c) std::swap(r, c);
-      const int* begin = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c];
-      const int* end = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c + 1];
-      const int* it = std::lower_bound(begin, end, r);
-      if (it != end && *it == r)
-        plane_entry_[i * Dim + static_cast<std::size_t>(a)] =
-            static_cast<std::int32_t>(it - matrix_.innerIndexPtr());
+      plane_entry_[i * Dim + static_cast<std::size_t>(a)] =
+          EntryOf(permuted_[i * Dim + static_cast<std::size_t>(a)], plane_dof_);
     }
   }
   // Fix the plane column in the ring maps.
@@ -589,11 +578,15 @@ void QuasiStaticSolver<S, Dim>::AddStressTangent() {
   }
 }
 
+// The value index of (row, col) of the permuted matrix in its upper triangle (the two are
+// swapped if need be), or -1 when the pattern has no such entry.
 template <typename S, int Dim>
 int QuasiStaticSolver<S, Dim>::EntryOf(int row, int col) const {
+  if (row > col) std::swap(row, col);
   const int* begin = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[col];
   const int* end = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[col + 1];
-  return static_cast<int>(std::lower_bound(begin, end, row) - matrix_.innerIndexPtr());
+  const int* it = std::lower_bound(begin, end, row);
+  return it != end && *it == row ? static_cast<int>(it - matrix_.innerIndexPtr()) : -1;
 }
 
 // The exact derivative of the hourglass forces, symmetrised: H = -df_hg/dx, and 1/2 (H + H^T)
@@ -737,15 +730,10 @@ template <typename S, int Dim>
 void QuasiStaticSolver<S, Dim>::ApplyPlaneConstraint() {
   if (plane_free_) return;
   double* values = matrix_.valuePtr();
+  // plane_entry_ holds every off-diagonal entry of the plane, whichever side of it the
+  // permuted order puts the plane.
   for (const std::int32_t e : plane_entry_) {
     if (e >= 0) values[e] = 0.0;
-  }
-  // Entries of the plane's row in later columns (the plane is not necessarily last).
-  for (int c = plane_dof_ + 1; c < dofs_; ++c) {
-    const int* begin = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c];
-    const int* end = matrix_.innerIndexPtr() + matrix_.outerIndexPtr()[c + 1];
-    const int* it = std::lower_bound(begin, end, plane_dof_);
-    if (it != end && *it == plane_dof_) values[it - matrix_.innerIndexPtr()] = 0.0;
   }
   values[diagonal_[static_cast<std::size_t>(dofs_ - 1)]] = 1.0;
 }

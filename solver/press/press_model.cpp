@@ -375,7 +375,8 @@ StepReport PressModel<S, Dim, Solver>::FinishThermalInterval(S interval, StepRep
 // Implicit quasi-static increments over [t0, t_end] with the die moving linearly to stroke_end:
 // as many increments as the current increment size asks for (at least one), each cut back on
 // failure. The increment size then adapts: halved after an increment that needed more than the
-// target Newton iterations or a plastic strain step above the limit, grown by half after an easy
+// target Newton iterations or raised the billet's largest plastic strain by more than the
+// limit, grown by half after an easy
 // one, never above the configured largest.
 //
 // While the die moves down in steady flow (two increments done, the die pushing), an interval
@@ -401,7 +402,6 @@ StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end,
     state.time = t_end;
     return {};  // the heat follows with the next solved increment
   }
-  (void)t0;
   state.time = solved_time_;  // the increments start where the last one ended
   const S stroke0 = solved_stroke_, time0 = solved_time_;
   const auto count = std::max<std::int64_t>(

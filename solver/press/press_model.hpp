@@ -73,7 +73,8 @@ struct ImplicitOptions {
   S min_increment_over_gap = S(1e-6);  // cut-backs stop here: the increment has failed
   // Increments needing more Newton iterations than this are halved for the next one [-].
   int target_iterations = 20;
-  S max_plastic_strain_increment = S(0.05);  // per increment, largest over particles [-]
+  S max_plastic_strain_increment =
+      S(0.05);  // growth of the largest plastic strain per increment [-]
   // Die travel past the last increment below which an interval is not solved but extrapolated
   // (PressModel::AdvanceImplicitly), as a fraction of the die gap [-]; 0 solves every interval.
   S solve_travel_over_gap = S(0.005);

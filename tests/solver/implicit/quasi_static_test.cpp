@@ -127,6 +127,25 @@ TEST(QuasiStaticPress, LoadDoesNotDependOnTheIncrementSize) {
   EXPECT_NEAR(a / b, 1.0, 1e-3);
 }
 
+TEST(QuasiStaticPress, ExtrapolatingBetweenIncrementsMovesTheLoadLittle) {
+  // A twin fed every 0.1 % of the height solves every 0.5 % (extrapolate_below_percent) and
+  // extrapolates the loads between: against solving every sample, mu = 0.3, within 0.2 % at
+  // 10/30/50 % (measured: 0.08 % at 50 %).
+  auto every = PerfectlyPlastic(8, 0.3);
+  every.implicit.solve_travel_over_gap = 0;
+  PressModel<double, 2> solved(every), extrapolated(PerfectlyPlastic(8, 0.3));
+  const std::vector<double> marks{0.1, 0.3, 0.5};
+  const auto a = LoadsAt(solved, 0.5, 500, marks), b = LoadsAt(extrapolated, 0.5, 500, marks);
+  ASSERT_EQ(a.size(), marks.size());
+  ASSERT_EQ(b.size(), marks.size());
+  for (std::size_t k = 0; k < marks.size(); ++k) {
+    std::printf("mu 0.3 at %.0f %%: %.4f kN solved, %.4f kN extrapolated (%+.3f %%)\n",
+                100 * marks[k], a[k] / 1e3, b[k] / 1e3, 100 * (b[k] / a[k] - 1));
+    EXPECT_NEAR(b[k] / a[k], 1.0, 2e-3) << marks[k];
+  }
+  EXPECT_LT(extrapolated.implicit_totals().increments, solved.implicit_totals().increments / 3);
+}
+
 TEST(QuasiStaticPress, FrictionMakesABarrelAndADeadZone) {
   // mu = 0.3 at 50 %: the free surface bulges beyond the contact radius, and the plastic strain
   // under the die centre (the dead zone) is well below the billet centre's.
