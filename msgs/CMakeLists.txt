@@ -6,4 +6,6 @@ lcm_generate_cpp(TARGET ft_msgs FILES
   lcmt_twin_prediction.lcm
   lcmt_twin_field.lcm
   lcmt_twin_status.lcm
-  lcmt_twin_timing.lcm)
+  lcmt_twin_timing.lcm
+  lcmt_twin_estimate.lcm
+  lcmt_twin_command.lcm)

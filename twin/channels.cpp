@@ -23,8 +23,8 @@ Channels ChannelsWithPrefix(std::string_view prefix) {
     }
   }
   const std::string p(prefix);
-  Channels c{p + "PRESS_MEASUREMENT", p + "TWIN_PREDICTION", p + "TWIN_FIELD", p + "TWIN_STATUS",
-             p + "TWIN_TIMING"};
+  Channels c{p + "PRESS_MEASUREMENT", p + "TWIN_PREDICTION", p + "TWIN_FIELD",  p + "TWIN_STATUS",
+             p + "TWIN_TIMING",       p + "TWIN_ESTIMATE",   p + "TWIN_COMMAND"};
   if (c.measurement.size() > kMaxChannelLength) {
     throw std::invalid_argument("channel prefix '" + p + "' makes the channel " + c.measurement +
                                 " longer than LCM's " + std::to_string(kMaxChannelLength) +

@@ -17,6 +17,8 @@ struct Channels {
   std::string field;        // P + "TWIN_FIELD"
   std::string status;       // P + "TWIN_STATUS"
   std::string timing;       // P + "TWIN_TIMING" (forge-twin's cycle times, lcmt_twin_timing)
+  std::string estimate;     // P + "TWIN_ESTIMATE" (the estimator's, lcmt_twin_estimate)
+  std::string command;      // P + "TWIN_COMMAND" (operator commands in, lcmt_twin_command)
 };
 
 // The channels for `prefix`. Throws std::invalid_argument naming the prefix if it holds other

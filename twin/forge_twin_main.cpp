@@ -31,6 +31,7 @@
 #include "forgetwin/lcmt_twin_timing.hpp"
 #include "solver/sim/case.hpp"
 #include "twin/cycle_timing.hpp"
+#include "twin/estimator_cli.hpp"
 #include "twin/stop_signals.hpp"
 #include "twin/twin_core.hpp"
 #include "twin/twin_node.hpp"
@@ -53,6 +54,7 @@ struct Options {
   std::string channel_prefix{forgetwin::twin::kDefaultChannelPrefix};
   double field_interval_s = forgetwin::twin::FieldConfig{}.interval_s;
   std::int64_t max_steps_per_sample = 0;
+  forgetwin::twin::EstimatorCli estimator;
 };
 
 // Returns the exit status, or -1 when the arguments parsed.
@@ -69,6 +71,7 @@ int ParseArguments(CLI::App& app, Options& o, int argc, char** argv) {
                  "solver steps allowed per measurement (0 = no limit); the rest is caught up "
                  "later, reported as lag_s and SOLVER_BEHIND")
       ->capture_default_str();
+  forgetwin::twin::AddEstimatorOptions(app, o.estimator);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -154,6 +157,8 @@ int main(int argc, char** argv) {
   config.max_steps_per_sample = o.max_steps_per_sample;
   std::unique_ptr<twin::TwinCore> core;
   try {
+    config.estimator = twin::EstimatorConfigFor(o.estimator.ToOptions(), press_case.run.end_stroke,
+                                                press_case.press.billet.DieGap());
     core = std::make_unique<twin::TwinCore>(press_case.press, config);
   } catch (const std::exception& e) {
     std::cerr << "forge-twin: error: case " << o.case_path << ": " << e.what() << '\n';
@@ -172,10 +177,18 @@ int main(int argc, char** argv) {
   {
     twin::TwinNode node(lcm, *core, channels);
     node.PublishStatus();  // WAITING: the floor sees the twin before the first measurement
-    std::printf("forge-twin: listening on %s for %s; publishing %s, %s, %s, %s\n",
+    std::printf("forge-twin: listening on %s for %s and %s; publishing %s, %s, %s, %s%s%s\n",
                 o.lcm_url.empty() ? "the default LCM URL" : o.lcm_url.c_str(),
-                channels.measurement.c_str(), channels.prediction.c_str(), channels.field.c_str(),
-                channels.status.c_str(), channels.timing.c_str());
+                channels.measurement.c_str(), channels.command.c_str(), channels.prediction.c_str(),
+                channels.field.c_str(), channels.status.c_str(), channels.timing.c_str(),
+                core->estimator() ? ", " : "", core->estimator() ? channels.estimate.c_str() : "");
+    if (const twin::Estimator* e = core->estimator()) {
+      std::printf(
+          "forge-twin: estimator: %zu model copies at %d across, forecast at %.4g mm, capacity "
+          "%.4g kN\n",
+          e->members(), e->config().particles_across_radius, e->config().forecast_stroke_m * 1e3,
+          e->config().press_capacity_N * 1e-3);
+    }
     const twin::RamFilterConfig& filter = core->ram_filter_config();
     std::printf(
         "forge-twin: case %s: %zu particles, %s %.4g s; ram filter window %.4g s, "

@@ -109,6 +109,9 @@ TwinCore::TwinCore(const solver::PressConfig<double>& press, const TwinConfig& c
       filter_(FilterFor(config, press)),
       tracker_(config.moving_speed_fraction * press.max_ram_speed),
       sampler_(config.field, model_) {
+  if (config.estimator.enabled) {
+    estimator_ = std::make_unique<Estimator>(press, config.estimator, press.max_ram_speed);
+  }
   if (!(config.status_interval_s > 0.0)) {
     throw std::invalid_argument("twin: status_interval_s = " +
                                 std::to_string(config.status_interval_s) + " s; expected > 0 s");
@@ -125,7 +128,11 @@ TwinCore::TwinCore(const solver::PressConfig<double>& press, const TwinConfig& c
 }
 
 void TwinCore::BeginCycle() {
-  prediction_ready_ = field_ready_ = status_ready_ = false;
+  prediction_ready_ = field_ready_ = status_ready_ = estimate_ready_ = false;
+}
+
+void TwinCore::NewCampaign() {
+  if (estimator_) estimator_->ResetCampaign();
 }
 
 bool TwinCore::Process(const Measurement& m) {
@@ -140,6 +147,7 @@ bool TwinCore::Process(const Measurement& m) {
   }
   Track(v);
   FillPrediction();
+  FillEstimate();
   MaybeField();
   UpdateStatus(true);
   return true;
@@ -270,10 +278,16 @@ void TwinCore::DriveModel(Phase phase, double die_position_m) {
   // The measured die temperatures (the latest valid ones) set the contact conductance's sink.
   model_.SetDieTemperatures(s.top_die_temperature_K, s.bottom_die_temperature_K);
   Advance(ModelTime(s.utime), die_position_m);
+  if (estimator_) {
+    estimator_->Advance(ModelTime(s.utime), die_position_m, s.top_die_temperature_K,
+                        s.bottom_die_temperature_K);
+  }
 }
 
 void TwinCore::StartStroke(const StrokeEvent& event, std::int64_t utime) {
   ResetModel(validator_.sample().billet_temperature_K);
+  if (estimator_) estimator_->BeginStroke(validator_.sample().billet_temperature_K);
+  reported_alarms_ = 0;
   if (has_previous_) {
     // The die crossed 0 a fraction f of the way from the previous sample to this one.
     anchor_utime_ = previous_utime_;
@@ -350,6 +364,60 @@ void TwinCore::FillPrediction() {
   prediction_ready_ = true;
 }
 
+// The estimator's view of this sample (in a stroke only), and an error text for each alarm that
+// rose this stroke.
+void TwinCore::FillEstimate() {
+  const Phase phase = tracker_.phase();
+  if (!estimator_ || !tracker_.tracked() || tracker_.stroke() == 0 ||
+      (phase != Phase::kContact && phase != Phase::kForming && phase != Phase::kRetraction)) {
+    return;
+  }
+  const ValidSample& s = validator_.sample();
+  const Estimate& e =
+      estimator_->Observe(s.load_N, phase == Phase::kContact || phase == Phase::kForming);
+  lcmt_twin_estimate& m = estimate_msg_;
+  m.utime = s.utime;
+  m.stroke = tracker_.stroke();
+  m.campaign_strokes = e.campaign_strokes;
+  m.updates = e.updates;
+  m.outliers = e.outliers;
+  m.stroke_m = estimator_->stroke_m();
+  m.friction_coefficient = e.mu;
+  m.friction_sigma = e.mu_sigma;
+  m.temperature_offset_K = e.dT_K;
+  m.temperature_offset_sigma_K = e.dT_sigma_K;
+  m.corrected_load_N = e.corrected_load_N;
+  m.corrected_load_sigma_N = e.corrected_sigma_N;
+  m.forecast_stroke_m = estimator_->config().forecast_stroke_m;
+  m.forecast_load_N = e.forecast_load_N;
+  m.forecast_load_sigma_N = e.forecast_sigma_N;
+  m.press_capacity_N = estimator_->config().press_capacity_N;
+  m.capacity_stroke_m = e.capacity_stroke_m;
+  m.normalised_residual = e.normalised_residual;
+  m.alarms = e.alarms;
+  estimate_ready_ = true;
+  const std::int32_t risen = e.alarms & ~reported_alarms_;
+  if (risen == 0) return;
+  reported_alarms_ |= risen;
+  const EstimatorConfig& c = estimator_->config();
+  if ((risen & lcmt_twin_estimate::ALARM_CAPACITY) != 0) {
+    SetError(ErrorKind::kAlarm, "alarm stroke %d: forecast reaches the capacity %.4g kN at %.4g mm",
+             static_cast<int>(m.stroke), c.press_capacity_N * 1e-3, e.capacity_stroke_m * 1e3);
+  } else if ((risen & lcmt_twin_estimate::ALARM_RESIDUAL) != 0) {
+    SetError(ErrorKind::kAlarm,
+             "alarm stroke %d: measured load %.4g kN is %.3g sigma from the estimate %.4g kN",
+             static_cast<int>(m.stroke), s.load_N * 1e-3, e.normalised_residual,
+             e.corrected_load_N * 1e-3);
+  } else if ((risen & lcmt_twin_estimate::ALARM_TEMPERATURE) != 0) {
+    SetError(ErrorKind::kAlarm,
+             "alarm stroke %d: billet %+.3g +- %.2g K from its thermocouple (limit %.3g K)",
+             static_cast<int>(m.stroke), e.dT_K, e.dT_sigma_K, c.alarm_temperature_K);
+  } else {
+    SetError(ErrorKind::kAlarm, "alarm stroke %d: friction mu %.3g +- %.2g above %.3g",
+             static_cast<int>(m.stroke), e.mu, e.mu_sigma, c.alarm_friction);
+  }
+}
+
 void TwinCore::MaybeField() {
   const std::int64_t utime = validator_.sample().utime;
   if (!tracker_.tracked() || model_failed_) return;
@@ -407,7 +475,9 @@ void TwinCore::SetError(ErrorKind kind, const char* format, ...) {
   std::memcpy(status_.last_error, text, length);
   std::memset(status_.last_error + length, 0, sizeof status_.last_error - length);
   status_.last_error_length = static_cast<std::int16_t>(length);
-  const int reason = kind == ErrorKind::kRejected ? static_cast<int>(last_rejection_) : 0;
+  const int reason = kind == ErrorKind::kRejected ? static_cast<int>(last_rejection_)
+                     : kind == ErrorKind::kAlarm  ? static_cast<int>(reported_alarms_)
+                                                  : 0;
   error_code_ = 16 * static_cast<int>(kind) + reason;
 }
 

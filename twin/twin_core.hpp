@@ -22,12 +22,15 @@
 
 #include <cstdarg>
 #include <cstdint>
+#include <memory>
 
 #include "forgetwin/lcmt_press_measurement.hpp"
+#include "forgetwin/lcmt_twin_estimate.hpp"
 #include "forgetwin/lcmt_twin_field.hpp"
 #include "forgetwin/lcmt_twin_prediction.hpp"
 #include "forgetwin/lcmt_twin_status.hpp"
 #include "solver/press/press_model.hpp"
+#include "twin/estimator.hpp"
 #include "twin/field_sampler.hpp"
 #include "twin/input_validator.hpp"
 #include "twin/ram_filter.hpp"
@@ -57,6 +60,9 @@ struct TwinConfig {
   // Solver steps allowed per measurement; the rest waits for the next one (lag_s > 0,
   // SOLVER_BEHIND). 0 = no limit, 1.
   std::int64_t max_steps_per_sample = 0;
+  // The estimator of friction and billet temperature (twin/estimator.hpp); off by default. Its
+  // forecast_stroke_m must be set when it is on (forge-twin / forge-replay: the case's end).
+  EstimatorConfig estimator;
 };
 
 class TwinCore {
@@ -79,6 +85,12 @@ class TwinCore {
   bool prediction_ready() const { return prediction_ready_; }
   bool field_ready() const { return field_ready_; }
   bool status_ready() const { return status_ready_; }
+  // An estimate is published with every accepted sample in a stroke while the estimator is on.
+  bool estimate_ready() const { return estimate_ready_; }
+  const lcmt_twin_estimate& estimate() const { return estimate_msg_; }
+  const Estimator* estimator() const { return estimator_.get(); }
+  // A new campaign: the estimator forgets the friction it carried over (no-op without one).
+  void NewCampaign();
   const lcmt_twin_prediction& prediction() const { return prediction_; }
   const lcmt_twin_field& field() const { return field_; }
   // The status as of the last call (filled on every call, whether or not it is due).
@@ -103,6 +115,7 @@ class TwinCore {
     kStale,
     kUntracked,
     kSolver,
+    kAlarm,
     kStopped,
   };
 
@@ -115,6 +128,7 @@ class TwinCore {
   void DriveModel(Phase phase, double die_position_m);
   void Advance(double t_target_s, double die_position_m);
   void FillPrediction();
+  void FillEstimate();
   void MaybeField();
   void UpdateStatus(bool accepted);
   std::int8_t DisplayState() const;
@@ -127,11 +141,15 @@ class TwinCore {
   RamFilter filter_;
   StrokeTracker tracker_;
   FieldSampler sampler_;
+  std::unique_ptr<Estimator> estimator_;  // null when the estimator is off
 
   lcmt_twin_prediction prediction_{};
   lcmt_twin_field field_{};
   lcmt_twin_status status_{};
+  lcmt_twin_estimate estimate_msg_{};
   bool prediction_ready_ = false, field_ready_ = false, status_ready_ = false;
+  bool estimate_ready_ = false;
+  std::int32_t reported_alarms_ = 0;  // alarm bits already in an error text this stroke
 
   // The stroke's time origin: the model's time at press time t is
   // (t - anchor_utime_) - anchor_offset_s_, from utime differences only.

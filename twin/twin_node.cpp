@@ -24,16 +24,40 @@ TwinNode::TwinNode(lcm_t* lcm, TwinCore& core, Channels channels)
   prediction_buffer_ = BufferFor(core_.prediction());
   field_buffer_ = BufferFor(core_.field());
   status_buffer_ = BufferFor(core_.status());
+  estimate_buffer_ = BufferFor(core_.estimate());
   subscription_ =
       lcm_subscribe(lcm_, channels_.measurement.c_str(), &TwinNode::OnMeasurement, this);
   if (subscription_ == nullptr) {
     throw std::runtime_error("LCM refused the subscription to " + channels_.measurement);
   }
   lcm_subscription_set_queue_capacity(subscription_, kQueueCapacity);
+  command_subscription_ =
+      lcm_subscribe(lcm_, channels_.command.c_str(), &TwinNode::OnCommand, this);
+  if (command_subscription_ == nullptr) {
+    lcm_unsubscribe(lcm_, subscription_);
+    throw std::runtime_error("LCM refused the subscription to " + channels_.command);
+  }
 }
 
 TwinNode::~TwinNode() {
+  if (command_subscription_ != nullptr) lcm_unsubscribe(lcm_, command_subscription_);
   if (subscription_ != nullptr) lcm_unsubscribe(lcm_, subscription_);
+}
+
+void TwinNode::OnCommand(const lcm_recv_buf_t* rbuf, const char* /*channel*/, void* self) {
+  static_cast<TwinNode*>(self)->HandleCommand(*rbuf);
+}
+
+// Commands act between measurements (LCM calls one handler at a time): a new campaign takes
+// effect at the next stroke's start.
+void TwinNode::HandleCommand(const lcm_recv_buf_t& rbuf) {
+  if (command_.decode(rbuf.data, 0, static_cast<int>(rbuf.data_size)) < 0 ||
+      command_.command != lcmt_twin_command::NEW_CAMPAIGN) {
+    ++bad_commands_;
+    return;
+  }
+  core_.NewCampaign();
+  ++commands_;
 }
 
 void TwinNode::OnMeasurement(const lcm_recv_buf_t* rbuf, const char* channel, void* self) {
@@ -56,6 +80,7 @@ void TwinNode::PublishReady() {
     Publish(channels_.prediction, core_.prediction(), prediction_buffer_);
   if (core_.field_ready()) Publish(channels_.field, core_.field(), field_buffer_);
   if (core_.status_ready()) Publish(channels_.status, core_.status(), status_buffer_);
+  if (core_.estimate_ready()) Publish(channels_.estimate, core_.estimate(), estimate_buffer_);
 }
 
 void TwinNode::PublishStatus() {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "forgetwin/lcmt_press_measurement.hpp"
+#include "forgetwin/lcmt_twin_command.hpp"
 #include "twin/channels.hpp"
 #include "twin/twin_core.hpp"
 
@@ -35,9 +36,13 @@ class TwinNode {
   const Channels& channels() const { return channels_; }
   std::int64_t messages() const { return messages_; }              // measurements received, 1
   std::int64_t publish_errors() const { return publish_errors_; }  // failed lcm_publish calls, 1
+  std::int64_t commands() const { return commands_; }          // commands received and obeyed, 1
+  std::int64_t bad_commands() const { return bad_commands_; }  // undecodable or unknown, 1
 
  private:
   static void OnMeasurement(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
+  static void OnCommand(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
+  void HandleCommand(const lcm_recv_buf_t& rbuf);
   void Handle(const lcm_recv_buf_t& rbuf, const char* channel);
   void PublishReady();
   template <typename Message>
@@ -48,8 +53,11 @@ class TwinNode {
   TwinCore& core_;
   Channels channels_;
   lcm_subscription_t* subscription_ = nullptr;
+  lcm_subscription_t* command_subscription_ = nullptr;
   lcmt_press_measurement incoming_{};  // decoded into in place: no allocation
-  std::vector<std::uint8_t> prediction_buffer_, field_buffer_, status_buffer_;
+  lcmt_twin_command command_{};
+  std::vector<std::uint8_t> prediction_buffer_, field_buffer_, status_buffer_, estimate_buffer_;
+  std::int64_t commands_ = 0, bad_commands_ = 0;
   std::int64_t messages_ = 0;
   std::int64_t publish_errors_ = 0;
 };

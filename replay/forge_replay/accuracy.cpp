@@ -47,6 +47,70 @@ double BandRelativeSigma(const sim::FlowStressBand& band, const ReplayRow& row) 
   return HasPrediction(row.status) ? sim::RelativeSigmaAt(band, row.mean_plastic_strain) : kNaN;
 }
 
+namespace {
+
+// The first row of `stroke` at or past die travel `s_m` while pressing (an estimate with a
+// forecast), or nullptr.
+const ReplayRow* FirstAt(const std::vector<ReplayRow>& rows, std::int32_t stroke, double s_m) {
+  for (const ReplayRow& r : rows) {
+    if (r.stroke == stroke && r.has_estimate && std::isfinite(r.forecast_load_N) &&
+        r.estimate_stroke_m >= s_m) {
+      return &r;
+    }
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::vector<StrokeEstimate> StrokeEstimates(const ReplayRun& run, const std::vector<bool>& window) {
+  std::vector<StrokeEstimate> out;
+  if (!run.estimated) return out;
+  const std::vector<ReplayRow>& rows = run.rows;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (!rows[i].has_estimate) continue;
+    const std::int32_t stroke = rows[i].stroke;
+    if (!out.empty() && out.back().stroke == stroke) continue;
+    StrokeEstimate e;
+    e.stroke = stroke;
+    const ReplayRow* at30 = FirstAt(rows, stroke, 0.3 * run.die_gap_m);
+    const ReplayRow* at20 = FirstAt(rows, stroke, 0.2 * run.die_gap_m);
+    const ReplayRow* deepest = nullptr;
+    const ReplayRow* last_pressing = nullptr;
+    double sum = 0;
+    int n = 0;
+    for (std::size_t k = i; k < rows.size() && (rows[k].stroke == stroke || !rows[k].has_estimate);
+         ++k) {
+      const ReplayRow& r = rows[k];
+      if (r.stroke != stroke) continue;
+      if (HasPrediction(r.status) && (!deepest || r.ram_position_m > deepest->ram_position_m)) {
+        deepest = &r;
+      }
+      if (r.has_estimate && std::isfinite(r.forecast_load_N)) last_pressing = &r;
+      e.alarms |= r.has_estimate ? r.alarms : 0;
+      if (window[k] && r.has_estimate && std::isfinite(r.corrected_load_N)) {
+        sum += std::abs(r.corrected_load_N / r.measured_load_N - 1.0);
+        ++n;
+      }
+    }
+    e.mu_at_30 = at30 ? at30->friction : kNaN;
+    e.mu_sigma_at_30 = at30 ? at30->friction_sigma : kNaN;
+    e.dT_at_30_K = at30 ? at30->temperature_offset_K : kNaN;
+    e.dT_sigma_at_30_K = at30 ? at30->temperature_offset_sigma_K : kNaN;
+    e.mu_at_end = last_pressing ? last_pressing->friction : kNaN;
+    e.mu_sigma_at_end = last_pressing ? last_pressing->friction_sigma : kNaN;
+    e.dT_at_end_K = last_pressing ? last_pressing->temperature_offset_K : kNaN;
+    e.dT_sigma_at_end_K = last_pressing ? last_pressing->temperature_offset_sigma_K : kNaN;
+    e.forecast_at_20_kN = at20 ? at20->forecast_load_N * 1e-3 : kNaN;
+    e.forecast_sigma_at_20_kN = at20 ? at20->forecast_sigma_N * 1e-3 : kNaN;
+    e.final_load_kN = deepest ? deepest->measured_load_N * 1e-3 : kNaN;
+    e.forecast_error = e.forecast_at_20_kN / e.final_load_kN - 1.0;
+    e.corrected_mean_abs_error = n > 0 ? sum / n : kNaN;
+    out.push_back(e);
+  }
+  return out;
+}
+
 Accuracy ComputeAccuracy(const ReplayRun& run, const AccuracyConfig& config,
                          const sim::FlowStressBand* band) {
   Accuracy a;
@@ -84,6 +148,7 @@ Accuracy ComputeAccuracy(const ReplayRun& run, const AccuracyConfig& config,
     a.band_coverage = static_cast<double>(within_band) / n;
     a.mean_band_relative_sigma = sum_u / n;
   }
+  a.estimates = StrokeEstimates(run, window);
   const twin::ValidatorCounts& c = run.counts;
   a.samples_rejected = {{"nan", c.rejected_nan},
                         {"out_of_range", c.rejected_out_of_range},

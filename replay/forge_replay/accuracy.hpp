@@ -21,6 +21,20 @@ struct AccuracyConfig {
   double load_fraction = 0.05;  // window: measured load above this x its maximum, 1
 };
 
+// The estimator's answer on one stroke (replays with the estimator on): at 30 % height reduction
+// (the check point) and at the stroke's deepest sample; the forecast made at 20 %; the
+// corrected load's error over the stroke's compression window.
+struct StrokeEstimate {
+  std::int32_t stroke = 0;  // 1
+  double mu_at_30 = 0, mu_sigma_at_30 = 0, dT_at_30_K = 0, dT_sigma_at_30_K = 0;
+  double mu_at_end = 0, mu_sigma_at_end = 0, dT_at_end_K = 0, dT_sigma_at_end_K = 0;
+  double forecast_at_20_kN = 0, forecast_sigma_at_20_kN = 0;  // for the forecast stroke, kN
+  double final_load_kN = 0;             // measured at the deepest sample of the stroke, kN
+  double forecast_error = 0;            // forecast_at_20 / final - 1, 1
+  double corrected_mean_abs_error = 0;  // mean |corrected / measured - 1| in the window, 1
+  std::int32_t alarms = 0;              // OR of the stroke's alarm bits
+};
+
 struct Accuracy {
   double mean_abs_rel_error = 0;     // mean |e| over the window, 1 (0.05 = 5 %); NaN if empty
   double max_rel_error = 0;          // max |e| over the window, 1; NaN if empty
@@ -44,7 +58,11 @@ struct Accuracy {
                                                                     // with |F_meas - F_pred| <=
                                                                     // u F_pred, 1
   double mean_band_relative_sigma = std::numeric_limits<double>::quiet_NaN();  // mean u, 1
+  std::vector<StrokeEstimate> estimates;  // with the estimator only
 };
+
+// Per stroke with estimates, in stroke order; NaN where a stroke did not reach 20 % or 30 %.
+std::vector<StrokeEstimate> StrokeEstimates(const ReplayRun& run, const std::vector<bool>& window);
 
 // True for each row of `rows` inside the compression window.
 std::vector<bool> CompressionWindow(const std::vector<ReplayRow>& rows,

@@ -23,7 +23,7 @@ void MakeDirectory(const std::filesystem::path& dir) {
 
 ReplayResult ReplayToDirectory(const std::filesystem::path& case_path,
                                const std::filesystem::path& log_path,
-                               const std::filesystem::path& out_dir) {
+                               const std::filesystem::path& out_dir, const ReplayOptions& options) {
   const sim::Case press_case = sim::ReadCase(case_path);
   ReplayResult result;
   const std::vector<lcmt_press_measurement> measurements =
@@ -33,7 +33,10 @@ ReplayResult ReplayToDirectory(const std::filesystem::path& case_path,
   result.log_name = log_path.filename().string();
   TwinOutputLog log(out_dir / "predictions.lcmlog");
   try {
-    result.run = RunReplay(press_case.press, measurements, &log);
+    twin::TwinConfig config;
+    config.estimator = twin::EstimatorConfigFor(options.estimator, press_case.run.end_stroke,
+                                                press_case.press.billet.DieGap());
+    result.run = RunReplay(press_case.press, measurements, &log, config);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(case_path.string() + ": " + e.what());
   }
@@ -41,7 +44,8 @@ ReplayResult ReplayToDirectory(const std::filesystem::path& case_path,
   const sim::FlowStressBand* band =
       press_case.flow_stress_band ? &*press_case.flow_stress_band : nullptr;
   result.accuracy = ComputeAccuracy(result.run, {}, band);
-  WriteTextFile(out_dir / "predictions.csv", FormatPredictionsCsv(result.run.rows));
+  WriteTextFile(out_dir / "predictions.csv",
+                FormatPredictionsCsv(result.run.rows, result.run.estimated));
   WriteTextFile(out_dir / "accuracy.json",
                 FormatAccuracyJson(result.accuracy, result.case_name, result.log_name));
   const ReportInfo info{.case_name = result.case_name,

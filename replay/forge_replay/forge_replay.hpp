@@ -8,6 +8,7 @@
 
 #include "replay/forge_replay/accuracy.hpp"
 #include "replay/forge_replay/replay_run.hpp"
+#include "solver/sim/case.hpp"
 
 namespace forgetwin::replay {
 
@@ -19,10 +20,16 @@ struct ReplayResult {
   std::size_t empty_cells = 0;  // empty CSV cells read as missing values
 };
 
+// What forge-replay's command line sets beyond the case.
+struct ReplayOptions {
+  twin::EstimatorOptions estimator;  // the estimator of friction and billet temperature
+};
+
 // Throws std::runtime_error naming the file (and line and column) on a bad case or log, or an
 // output that cannot be written; creates `out_dir` if needed.
 ReplayResult ReplayToDirectory(const std::filesystem::path& case_path,
                                const std::filesystem::path& log_path,
-                               const std::filesystem::path& out_dir);
+                               const std::filesystem::path& out_dir,
+                               const ReplayOptions& options = {});
 
 }  // namespace forgetwin::replay

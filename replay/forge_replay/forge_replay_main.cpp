@@ -25,6 +25,7 @@
 #include <CLI/CLI.hpp>
 
 #include "replay/forge_replay/forge_replay.hpp"
+#include "twin/estimator_cli.hpp"
 
 namespace {
 
@@ -34,6 +35,8 @@ constexpr int kBadInput = 2;
 struct Options {
   std::string case_path, log_path, out_dir;
   std::optional<double> max_error_percent;
+  forgetwin::twin::EstimatorCli estimator;
+  forgetwin::replay::ReplayOptions replay;
 };
 
 // Returns the exit status, or -1 when the arguments parsed.
@@ -45,8 +48,10 @@ int ParseArguments(CLI::App& app, Options& o, int argc, char** argv) {
   app.add_option("--max-error", o.max_error_percent,
                  "largest mean absolute relative load error accepted, % (exit 1 above it)")
       ->check(CLI::NonNegativeNumber);
+  forgetwin::twin::AddEstimatorOptions(app, o.estimator);
   try {
     app.parse(argc, argv);
+    o.replay.estimator = o.estimator.ToOptions();
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
@@ -79,6 +84,16 @@ void PrintSummary(const forgetwin::replay::ReplayResult& r, double wall_s) {
         "sigma of the predicted load, mean sigma %.1f %%\n",
         a.band_coverage * 100.0, a.mean_band_relative_sigma * 100.0);
   }
+  for (const forgetwin::replay::StrokeEstimate& e : a.estimates) {
+    std::printf(
+        "  stroke %d estimate at 30 %%: mu %.3f +- %.3f, dT %+.1f +- %.1f K; at the end: mu %.3f "
+        "+- %.3f, dT %+.1f +- %.1f K; forecast at 20 %% %.2f +- %.2f kN, final %.2f kN (%+.2f "
+        "%%); corrected load error %.2f %%; alarms %d\n",
+        static_cast<int>(e.stroke), e.mu_at_30, e.mu_sigma_at_30, e.dT_at_30_K, e.dT_sigma_at_30_K,
+        e.mu_at_end, e.mu_sigma_at_end, e.dT_at_end_K, e.dT_sigma_at_end_K, e.forecast_at_20_kN,
+        e.forecast_sigma_at_20_kN, e.final_load_kN, e.forecast_error * 100.0,
+        e.corrected_mean_abs_error * 100.0, static_cast<int>(e.alarms));
+  }
   const double press_s = r.run.last_time_s - r.run.first_time_s;
   std::printf("  wall time %.3f s for %.3f s of press time: %.1fx real time\n", wall_s, press_s,
               wall_s > 0.0 ? press_s / wall_s : 0.0);
@@ -97,7 +112,7 @@ int main(int argc, char** argv) {
   const auto start = std::chrono::steady_clock::now();
   forgetwin::replay::ReplayResult result;
   try {
-    result = forgetwin::replay::ReplayToDirectory(o.case_path, o.log_path, o.out_dir);
+    result = forgetwin::replay::ReplayToDirectory(o.case_path, o.log_path, o.out_dir, o.replay);
   } catch (const std::exception& e) {
     std::cerr << "forge-replay: error: " << e.what() << '\n';
     return kBadInput;

@@ -23,7 +23,26 @@ void Append(std::string& out, const char* format, double value) {
   out.append(text, static_cast<std::size_t>(n));
 }
 
-void AppendRow(std::string& out, const ReplayRow& r) {
+void AppendEstimate(std::string& out, const ReplayRow& r) {
+  const double values[] = {r.estimate_stroke_m * 1e3,
+                           r.friction,
+                           r.friction_sigma,
+                           r.temperature_offset_K,
+                           r.temperature_offset_sigma_K,
+                           r.corrected_load_N * 1e-3,
+                           r.corrected_sigma_N * 1e-3,
+                           r.forecast_load_N * 1e-3,
+                           r.forecast_sigma_N * 1e-3,
+                           r.capacity_stroke_m * 1e3};
+  for (const double v : values) {
+    out += ',';
+    Append(out, "%.6f", v);
+  }
+  out += ',';
+  out += std::to_string(r.alarms);
+}
+
+void AppendRow(std::string& out, const ReplayRow& r, bool estimates) {
   Append(out, "%.6f", r.time_s);
   out += ',';
   Append(out, "%.6f", r.ram_position_m * 1e3);
@@ -43,6 +62,7 @@ void AppendRow(std::string& out, const ReplayRow& r) {
   Append(out, "%.6f", r.predicted_temperature_K - kZeroCelsius_K);
   out += ',';
   out += ToString(r.status);
+  if (estimates) AppendEstimate(out, r);
   out += '\n';
 }
 
@@ -52,12 +72,13 @@ nlohmann::ordered_json Number(double value) {
 
 }  // namespace
 
-std::string FormatPredictionsCsv(const std::vector<ReplayRow>& rows) {
+std::string FormatPredictionsCsv(const std::vector<ReplayRow>& rows, bool estimates) {
   std::string out = kPredictionsHeader;
+  if (estimates) out += kEstimateHeader;
   out += '\n';
-  out.reserve(out.size() + rows.size() * 128);
+  out.reserve(out.size() + rows.size() * (estimates ? 256 : 128));
   for (const ReplayRow& r : rows)
-    AppendRow(out, r);
+    AppendRow(out, r, estimates);
   return out;
 }
 
@@ -82,6 +103,29 @@ std::string FormatAccuracyJson(const Accuracy& a, const std::string& case_name,
   j["load_threshold_kN"] = Number(a.load_threshold_kN);
   j["flow_stress_band_coverage"] = Number(a.band_coverage);
   j["mean_flow_stress_band_relative_sigma"] = Number(a.mean_band_relative_sigma);
+  if (!a.estimates.empty()) {
+    nlohmann::ordered_json strokes = nlohmann::ordered_json::array();
+    for (const StrokeEstimate& e : a.estimates) {
+      nlohmann::ordered_json s;
+      s["stroke"] = e.stroke;
+      s["friction_at_30_percent"] = Number(e.mu_at_30);
+      s["friction_sigma_at_30_percent"] = Number(e.mu_sigma_at_30);
+      s["temperature_offset_at_30_percent_K"] = Number(e.dT_at_30_K);
+      s["temperature_offset_sigma_at_30_percent_K"] = Number(e.dT_sigma_at_30_K);
+      s["friction_at_end"] = Number(e.mu_at_end);
+      s["friction_sigma_at_end"] = Number(e.mu_sigma_at_end);
+      s["temperature_offset_at_end_K"] = Number(e.dT_at_end_K);
+      s["temperature_offset_sigma_at_end_K"] = Number(e.dT_sigma_at_end_K);
+      s["forecast_at_20_percent_kN"] = Number(e.forecast_at_20_kN);
+      s["forecast_sigma_at_20_percent_kN"] = Number(e.forecast_sigma_at_20_kN);
+      s["final_load_kN"] = Number(e.final_load_kN);
+      s["forecast_rel_error"] = Number(e.forecast_error);
+      s["corrected_mean_abs_rel_error"] = Number(e.corrected_mean_abs_error);
+      s["alarms"] = e.alarms;
+      strokes.push_back(s);
+    }
+    j["estimates"] = strokes;
+  }
   return j.dump(2) + "\n";
 }
 

@@ -17,9 +17,15 @@ inline constexpr const char* kPredictionsHeader =
     "time_s,ram_position_mm,measured_load_kN,predicted_load_kN,residual_kN,true_strain,"
     "mean_plastic_strain,max_plastic_strain,predicted_temperature_C,sample_status";
 
-// The text of predictions.csv: the header and one line per row. Units as in the header:
-// s, mm, kN, 1, C.
-std::string FormatPredictionsCsv(const std::vector<ReplayRow>& rows);
+// The columns added to it when the estimator ran (twin/estimator.hpp), NaN outside a stroke.
+inline constexpr const char* kEstimateHeader =
+    ",estimate_stroke_mm,friction,friction_sigma,temperature_offset_K,temperature_offset_sigma_K,"
+    "corrected_load_kN,corrected_sigma_kN,forecast_load_kN,forecast_sigma_kN,capacity_stroke_mm,"
+    "alarms";
+
+// The text of predictions.csv: the header and one line per row, with the estimate's columns
+// when `estimates`. Units as in the header: s, mm, kN, 1, C, K.
+std::string FormatPredictionsCsv(const std::vector<ReplayRow>& rows, bool estimates = false);
 
 // The text of accuracy.json (keys in a fixed order; NaN as null).
 std::string FormatAccuracyJson(const Accuracy& accuracy, const std::string& case_name,

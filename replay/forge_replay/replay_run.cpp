@@ -71,7 +71,26 @@ ReplayRow RowFor(const lcmt_press_measurement& m) {
   row.measured_load_N = Valid(m, lcmt_press_measurement::VALID_LOAD, m.measured_load_N);
   row.predicted_load_N = row.residual_N = row.true_strain = kNaN;
   row.mean_plastic_strain = row.max_plastic_strain = row.predicted_temperature_K = kNaN;
+  row.estimate_stroke_m = row.friction = row.friction_sigma = kNaN;
+  row.temperature_offset_K = row.temperature_offset_sigma_K = kNaN;
+  row.corrected_load_N = row.corrected_sigma_N = row.forecast_load_N = kNaN;
+  row.forecast_sigma_N = row.capacity_stroke_m = kNaN;
   return row;
+}
+
+void FillEstimate(const lcmt_twin_estimate& e, ReplayRow& row) {
+  row.has_estimate = true;
+  row.estimate_stroke_m = e.stroke_m;
+  row.friction = e.friction_coefficient;
+  row.friction_sigma = e.friction_sigma;
+  row.temperature_offset_K = e.temperature_offset_K;
+  row.temperature_offset_sigma_K = e.temperature_offset_sigma_K;
+  row.corrected_load_N = e.corrected_load_N;
+  row.corrected_sigma_N = e.corrected_load_sigma_N;
+  row.forecast_load_N = e.forecast_load_N;
+  row.forecast_sigma_N = e.forecast_load_sigma_N;
+  row.capacity_stroke_m = e.capacity_stroke_m;
+  row.alarms = e.alarms;
 }
 
 void FillPrediction(const lcmt_twin_prediction& p, ReplayRow& row) {
@@ -149,6 +168,7 @@ TwinOutputLog::TwinOutputLog(const std::filesystem::path& path) : path_(path) {
   prediction_channel_ = channels.prediction;
   field_channel_ = channels.field;
   status_channel_ = channels.status;
+  estimate_channel_ = channels.estimate;
   log_ = std::make_unique<lcm::LogFile>(path_.string(), "w");
   if (!log_->good()) {
     throw std::runtime_error(path_.string() + ": cannot create the LCM log for writing");
@@ -156,6 +176,7 @@ TwinOutputLog::TwinOutputLog(const std::filesystem::path& path) : path_(path) {
   prediction_buffer_.resize(static_cast<std::size_t>(lcmt_twin_prediction{}.getEncodedSize()));
   field_buffer_.resize(static_cast<std::size_t>(lcmt_twin_field{}.getEncodedSize()));
   status_buffer_.resize(static_cast<std::size_t>(lcmt_twin_status{}.getEncodedSize()));
+  estimate_buffer_.resize(static_cast<std::size_t>(lcmt_twin_estimate{}.getEncodedSize()));
 }
 
 TwinOutputLog::~TwinOutputLog() = default;
@@ -190,6 +211,9 @@ void TwinOutputLog::WriteReady(const twin::TwinCore& core, std::int64_t press_ut
     WriteMessage(prediction_channel_, press_utime, core.prediction(), prediction_buffer_);
   }
   if (core.field_ready()) WriteMessage(field_channel_, press_utime, core.field(), field_buffer_);
+  if (core.estimate_ready()) {
+    WriteMessage(estimate_channel_, press_utime, core.estimate(), estimate_buffer_);
+  }
   if (core.status_ready()) WriteStatus(core, press_utime);
 }
 
@@ -205,8 +229,9 @@ void TwinOutputLog::Close() {
 }
 
 ReplayRun RunReplay(const solver::PressConfig<double>& press,
-                    const std::vector<lcmt_press_measurement>& measurements, TwinOutputLog* log) {
-  twin::TwinCore core(press);
+                    const std::vector<lcmt_press_measurement>& measurements, TwinOutputLog* log,
+                    const twin::TwinConfig& config) {
+  twin::TwinCore core(press, config);
   ReplayRun run;
   run.rows.reserve(measurements.size());
   std::int64_t press_utime = measurements.empty() ? 0 : measurements.front().utime;
@@ -217,6 +242,7 @@ ReplayRun RunReplay(const solver::PressConfig<double>& press,
     row.stroke = core.status().stroke;
     row.status = accepted ? AcceptedStatus(core, before) : RejectedStatus(before, core.counts());
     if (HasPrediction(row.status)) FillPrediction(core.prediction(), row);
+    if (accepted && core.estimate_ready()) FillEstimate(core.estimate(), row);
     run.rows.push_back(row);
     // The press clock as the twin sees it: a sample out of order does not turn it back.
     press_utime = std::max(press_utime, m.utime);
@@ -225,6 +251,9 @@ ReplayRun RunReplay(const solver::PressConfig<double>& press,
   core.Stop("end of log");
   if (log != nullptr) log->WriteStatus(core, press_utime);
   run.counts = core.counts();
+  run.die_gap_m = press.billet.DieGap();
+  run.estimated = config.estimator.enabled;
+  run.forecast_stroke_m = config.estimator.forecast_stroke_m;
   if (!run.rows.empty()) {
     run.first_time_s = run.rows.front().time_s;
     run.last_time_s = twin::UtimeToTime(press_utime);

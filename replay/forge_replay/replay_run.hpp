@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "forgetwin/lcmt_press_measurement.hpp"
+#include "forgetwin/lcmt_twin_estimate.hpp"
 #include "solver/press/press_model.hpp"
 #include "twin/input_validator.hpp"
 #include "twin/twin_core.hpp"
@@ -59,6 +60,16 @@ struct ReplayRow {
   double predicted_temperature_K = 0;  // mean billet temperature of the model, K; NaN without
   std::int32_t stroke = 0;             // twin's stroke number, 1 (0 before the first contact)
   SampleStatus status = SampleStatus::kOk;
+  // The estimator's answer (twin/estimator.hpp) when it is on and the sample was in a stroke;
+  // NaN otherwise.
+  bool has_estimate = false;
+  double estimate_stroke_m = 0;                                     // die travel of the members, m
+  double friction = 0, friction_sigma = 0;                          // Coulomb mu and 1 sigma, 1
+  double temperature_offset_K = 0, temperature_offset_sigma_K = 0;  // K
+  double corrected_load_N = 0, corrected_sigma_N = 0;               // N
+  double forecast_load_N = 0, forecast_sigma_N = 0;                 // at the forecast stroke, N
+  double capacity_stroke_m = 0;                                     // m, NaN when not reached
+  std::int32_t alarms = 0;  // lcmt_twin_estimate::ALARM_* bits
 };
 
 struct ReplayRun {
@@ -66,6 +77,9 @@ struct ReplayRun {
   twin::ValidatorCounts counts;  // the twin's validator counts at the end
   double first_time_s = 0;       // press time of the first sample, s
   double last_time_s = 0;        // press time of the last sample, s (duration = last - first)
+  double die_gap_m = 0;          // the case's initial die gap, m
+  bool estimated = false;        // the estimator was on
+  double forecast_stroke_m = 0;  // the estimator's forecast stroke, m (with the estimator)
 };
 
 // The measurements of a press log: a CSV log (extension .csv, any case; sequence = row index)
@@ -106,16 +120,17 @@ class TwinOutputLog {
 
   std::filesystem::path path_;
   std::unique_ptr<lcm::LogFile> log_;
-  std::string prediction_channel_, field_channel_, status_channel_;
-  std::vector<std::uint8_t> prediction_buffer_, field_buffer_, status_buffer_;
+  std::string prediction_channel_, field_channel_, status_channel_, estimate_channel_;
+  std::vector<std::uint8_t> prediction_buffer_, field_buffer_, status_buffer_, estimate_buffer_;
   std::int64_t events_ = 0;
 };
 
-// Replays `measurements` through a TwinCore built from `press` with the twin's default
-// configuration (as forge-twin runs it). When `log` is given, the twin's messages go to it, and
-// a final STOPPED status ("end of log"). Throws std::invalid_argument on a case the twin refuses.
+// Replays `measurements` through a TwinCore built from `press` with `config` (by default the
+// twin's default configuration, as forge-twin runs it). When `log` is given, the twin's messages
+// go to it, and a final STOPPED status ("end of log"). Throws std::invalid_argument on a case or
+// configuration the twin refuses.
 ReplayRun RunReplay(const solver::PressConfig<double>& press,
                     const std::vector<lcmt_press_measurement>& measurements,
-                    TwinOutputLog* log = nullptr);
+                    TwinOutputLog* log = nullptr, const twin::TwinConfig& config = {});
 
 }  // namespace forgetwin::replay

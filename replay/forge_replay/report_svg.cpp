@@ -19,6 +19,11 @@ struct Curves {
   Series stress_measured, stress_predicted;  // (true strain, true stress MPa)
   Series load_band_high, load_band_low;      // the predicted load's 1-sigma band (stroke mm, kN)
   Series stress_band_high, stress_band_low;  // the same on the stress (true strain, MPa)
+  // The estimator's (rows with estimates, first stroke, pressing): against stroke mm.
+  Series load_corrected;                         // kN
+  Series mu, mu_high, mu_low;                    // mean and 1-sigma band, 1
+  Series dT, dT_high, dT_low;                    // K
+  Series forecast, forecast_high, forecast_low;  // kN at the forecast stroke
 };
 
 // A panel's place on the page (px) and its data ranges.
@@ -31,8 +36,10 @@ struct Panel {
 };
 
 constexpr double kPageWidth = 1100, kPageHeight = 520;  // px
+constexpr double kEstimateRowHeight = 430;              // px added below with estimates
 constexpr const char* kMeasuredColour = "#1f5fbf";
 constexpr const char* kPredictedColour = "#d2461e";
+constexpr const char* kEstimateColour = "#2a8a3a";
 
 [[gnu::format(printf, 2, 3)]] void Printf(std::string& out, const char* format, ...) {
   char text[512];
@@ -109,6 +116,19 @@ Curves CurvesOf(const std::vector<ReplayRow>& rows, const ReportInfo& info) {
         c.stress_band_high.push_back({strain, stress * (1.0 + u)});
         c.stress_band_low.push_back({strain, stress * (1.0 - u)});
       }
+    }
+    if (r.has_estimate && std::isfinite(r.forecast_load_N) && r.stroke == rows[end - 1].stroke) {
+      const double x = s * 1e3;
+      c.load_corrected.push_back({x, r.corrected_load_N * 1e-3});
+      c.mu.push_back({x, r.friction});
+      c.mu_high.push_back({x, r.friction + r.friction_sigma});
+      c.mu_low.push_back({x, r.friction - r.friction_sigma});
+      c.dT.push_back({x, r.temperature_offset_K});
+      c.dT_high.push_back({x, r.temperature_offset_K + r.temperature_offset_sigma_K});
+      c.dT_low.push_back({x, r.temperature_offset_K - r.temperature_offset_sigma_K});
+      c.forecast.push_back({x, r.forecast_load_N * 1e-3});
+      c.forecast_high.push_back({x, (r.forecast_load_N + r.forecast_sigma_N) * 1e-3});
+      c.forecast_low.push_back({x, (r.forecast_load_N - r.forecast_sigma_N) * 1e-3});
     }
   }
   return c;
@@ -188,10 +208,10 @@ void DrawSeries(std::string& out, const Panel& p, const Series& s, const char* c
 }
 
 // The band between `high` and `low` (same x), filled: high left to right, low back.
-void DrawBand(std::string& out, const Panel& p, const Series& high, const Series& low) {
+void DrawBand(std::string& out, const Panel& p, const Series& high, const Series& low,
+              const char* colour = kPredictedColour) {
   if (high.empty()) return;
-  Printf(out, "<polygon fill=\"%s\" fill-opacity=\"0.18\" stroke=\"none\" points=\"",
-         kPredictedColour);
+  Printf(out, "<polygon fill=\"%s\" fill-opacity=\"0.18\" stroke=\"none\" points=\"", colour);
   for (const Point& q : high)
     Printf(out, "%.2f,%.2f ", p.X(q.x), p.Y(q.y));
   for (auto q = low.rbegin(); q != low.rend(); ++q)
@@ -239,6 +259,43 @@ void DrawPanel(std::string& out, Panel p, const Series& measured, const Series& 
   DrawLegend(out, p, !band_high.empty());
 }
 
+// One estimate against stroke with its 1-sigma band, in the estimator's colour; `note` under
+// the title.
+void DrawEstimatePanel(std::string& out, Panel p, const Series& mean, const Series& high,
+                       const Series& low, const char* title, const char* y_label,
+                       const std::string& note) {
+  Fit({&mean, &high, &low}, p);
+  Printf(out,
+         "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" font-weight=\"bold\">%s"
+         "</text>\n",
+         p.left + p.width / 2, p.top - 24, title);
+  Printf(out, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%s</text>\n",
+         p.left + p.width / 2, p.top - 8, Escape(note).c_str());
+  DrawAxes(out, p, "stroke (ram position) [mm]", y_label);
+  DrawBand(out, p, high, low, kEstimateColour);
+  DrawSeries(out, p, mean, kEstimateColour, "none");
+}
+
+// The corrected load on the load panel, and the estimates' row below.
+void DrawEstimates(std::string& out, const Curves& c, const Accuracy& accuracy) {
+  const StrokeEstimate* e = accuracy.estimates.empty() ? nullptr : &accuracy.estimates.front();
+  char mu_note[160], dT_note[160];
+  std::snprintf(mu_note, sizeof mu_note,
+                "mean and 1 sigma; at 30 %% height reduction %.3f +- %.3f, at the end %.3f +- %.3f",
+                e ? e->mu_at_30 : NAN, e ? e->mu_sigma_at_30 : NAN, e ? e->mu_at_end : NAN,
+                e ? e->mu_sigma_at_end : NAN);
+  std::snprintf(
+      dT_note, sizeof dT_note,
+      "billet minus its thermocouple; at 30 %% %+.1f +- %.1f K, at the end %+.1f +- %.1f K",
+      e ? e->dT_at_30_K : NAN, e ? e->dT_sigma_at_30_K : NAN, e ? e->dT_at_end_K : NAN,
+      e ? e->dT_sigma_at_end_K : NAN);
+  DrawEstimatePanel(out, Panel{.left = 90, .top = 560, .width = 420, .height = 300}, c.mu,
+                    c.mu_high, c.mu_low, "Estimated friction coefficient mu", "mu [-]", mu_note);
+  DrawEstimatePanel(out, Panel{.left = 640, .top = 560, .width = 420, .height = 300}, c.dT,
+                    c.dT_high, c.dT_low, "Estimated billet temperature offset dT", "dT [K]",
+                    dT_note);
+}
+
 std::string Percent(double fraction) {
   char text[32];
   if (!std::isfinite(fraction)) return "n/a";
@@ -251,12 +308,14 @@ std::string Percent(double fraction) {
 std::string ReportSvg(const std::vector<ReplayRow>& rows, const Accuracy& accuracy,
                       const ReportInfo& info) {
   const Curves c = CurvesOf(rows, info);
+  const bool estimates = !c.mu.empty();
+  const double page_height = kPageHeight + (estimates ? kEstimateRowHeight : 0.0);
   std::string out;
   Printf(out,
          "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
          "version=\"1.1\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\" "
          "font-family=\"sans-serif\" font-size=\"12\">\n",
-         kPageWidth, kPageHeight, kPageWidth, kPageHeight);
+         kPageWidth, page_height, kPageWidth, page_height);
   out += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   std::string title =
       "forge-replay: case " + Escape(info.case_name) + " on log " + Escape(info.log_name);
@@ -280,9 +339,22 @@ std::string ReportSvg(const std::vector<ReplayRow>& rows, const Accuracy& accura
          "</text>\n",
          kPageWidth / 2, mean_abs.c_str(), Percent(accuracy.mean_signed_rel_error).c_str(),
          static_cast<long long>(accuracy.samples_used), in_band.c_str());
-  DrawPanel(out, Panel{.left = 90, .top = 90, .width = 420, .height = 340}, c.load_measured,
-            c.load_predicted, c.load_band_high, c.load_band_low, "Press load against stroke",
-            "stroke (ram position) [mm]", "load [kN]");
+  const Panel load_panel{.left = 90, .top = 90, .width = 420, .height = 340};
+  DrawPanel(out, load_panel, c.load_measured, c.load_predicted, c.load_band_high, c.load_band_low,
+            "Press load against stroke", "stroke (ram position) [mm]", "load [kN]");
+  if (estimates) {
+    // The same scales as DrawPanel fitted: the corrected load and the forecast with its band.
+    Panel p = load_panel;
+    Fit({&c.load_measured, &c.load_predicted, &c.load_band_high, &c.load_band_low}, p);
+    DrawBand(out, p, c.forecast_high, c.forecast_low, kEstimateColour);
+    DrawSeries(out, p, c.load_corrected, kEstimateColour, "2 2");
+    DrawSeries(out, p, c.forecast, kEstimateColour, "8 3 2 3");
+    Printf(out,
+           "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" fill=\"%s\">green: estimator's "
+           "load (dotted), forecast of the end load with 1 sigma (dash-dot)</text>\n",
+           p.left + p.width - 6, p.top + p.height - 8, kEstimateColour);
+    DrawEstimates(out, c, accuracy);
+  }
   DrawPanel(out, Panel{.left = 640, .top = 90, .width = 420, .height = 340}, c.stress_measured,
             c.stress_predicted, c.stress_band_high, c.stress_band_low,
             "True stress against true strain (uniform deformation)", "true strain ln(H0/H) [-]",
