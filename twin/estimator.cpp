@@ -67,6 +67,7 @@ solver::PressConfig<double> MemberConfig(const solver::PressConfig<double>& pres
   // Friction reaches the billet only through penalty die faces (solver/implicit/quasi_static.hpp).
   m.dies.contact = solver::DieContact::kPenalty;
   m.dies.friction_coefficient = mu;
+  m.implicit.solve_travel_over_gap = c.member_solve_travel_over_gap;
   return m;
 }
 

@@ -55,6 +55,9 @@ namespace forgetwin::twin {
 struct EstimatorConfig {
   bool enabled = false;
   int particles_across_radius = 8;  // the members' resolution, 1
+  // Die travel between the members' solved increments (the loads are extrapolated in between,
+  // PressModel's solve_travel_over_gap), fraction of the die gap [-].
+  double member_solve_travel_over_gap = 0.01;
   // Friction members' mu, increasing, >= 0 [-]; the grid spans [mu_nodes.front(), back()].
   std::vector<double> mu_nodes{0.0, 0.12, 0.4};
   int reference_node = 1;          // index of the node the dT members share [-]

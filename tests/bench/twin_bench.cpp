@@ -24,7 +24,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include "replay/presslog/csv_reader.hpp"
 #include "solver/sim/case.hpp"
+#include "twin/measurement_conversion.hpp"
 #include "twin/twin_core.hpp"
 #include "twin/twin_node.hpp"
 
@@ -139,6 +141,51 @@ void BM_TwinCycle(benchmark::State& state) {
   state.counters["measurements"] = static_cast<double>(input.size());
 }
 BENCHMARK(BM_TwinCycle)->Arg(100)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The twin's case (cases/axial-673K-2.54mm_s-tabulated-implicit.toml, the implicit model with
+// heat) on the shared 673 K log, with the estimator off (0) or on (1, its defaults: issue 14).
+// The same counters as BM_TwinCycle for TwinCore::Process (no LCM), and rtf_cpu = press time /
+// summed CPU time (less sensitive to other processes on a shared machine than rtf).
+void BM_TwinEstimator673K(benchmark::State& state) {
+  const bool estimate = state.range(0) != 0;
+  static const forgetwin::sim::Case c = forgetwin::sim::ReadCase(
+      FORGETWIN_SOURCE_DIR "/cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
+  static const std::vector<forgetwin::lcmt_press_measurement> input = [] {
+    std::vector<forgetwin::lcmt_press_measurement> out;
+    const auto rows = forgetwin::presslog::ReadPressCsv(
+        FORGETWIN_SOURCE_DIR "/tests/data/press-logs/axial-7075-673K-2.54mm_s.csv");
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      out.push_back(twin::ToMeasurement(rows[i], static_cast<std::int64_t>(i)));
+    return out;
+  }();
+  twin::TwinConfig config;
+  config.estimator =
+      twin::EstimatorConfigFor({.enabled = estimate}, c.run.end_stroke, c.press.billet.DieGap());
+  std::vector<double> cycle(input.size()), cpu(input.size());
+  for (auto _ : state) {
+    twin::TwinCore core(c.press, config);
+    for (std::size_t i = 0; i < input.size(); ++i) {
+      const auto t0 = Clock::now();
+      const double c0 = ThreadCpuMicro();
+      core.Process(input[i]);
+      cpu[i] = ThreadCpuMicro() - c0;
+      cycle[i] = Micro(Clock::now() - t0);
+    }
+  }
+  double wall_s = 0, cpu_s = 0;
+  for (std::size_t i = 0; i < input.size(); ++i) {
+    wall_s += cycle[i] * 1e-6;
+    cpu_s += cpu[i] * 1e-6;
+  }
+  const double press_s = static_cast<double>(input.back().utime - input.front().utime) * 1e-6;
+  state.counters["cycle_median_us"] = Percentile(cycle, 0.5);
+  state.counters["cycle_p99_us"] = Percentile(cycle, 0.99);
+  state.counters["cycle_max_us"] = Percentile(cycle, 1.0);
+  state.counters["cpu_p99_us"] = Percentile(cpu, 0.99);
+  state.counters["rtf"] = press_s / wall_s;
+  state.counters["rtf_cpu"] = press_s / cpu_s;
+}
+BENCHMARK(BM_TwinEstimator673K)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
