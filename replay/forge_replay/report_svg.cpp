@@ -219,35 +219,52 @@ void DrawBand(std::string& out, const Panel& p, const Series& high, const Series
   out += "\"/>\n";
 }
 
-void DrawLegend(std::string& out, const Panel& p, bool band) {
-  const double x = p.left + 14, y = p.top + 18;
+// One legend line: a stroke `dash` in `colour` (or a filled box when `box`) and its text.
+void LegendEntry(std::string& out, double x, double y, const char* colour, const char* dash,
+                 bool box, const char* text) {
+  if (box) {
+    Printf(out,
+           "<rect x=\"%.1f\" y=\"%.1f\" width=\"30\" height=\"10\" fill=\"%s\" "
+           "fill-opacity=\"0.18\"/>\n",
+           x, y - 5, colour);
+  } else {
+    Printf(out,
+           "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
+           "stroke-width=\"2\" stroke-dasharray=\"%s\"/>\n",
+           x, y, x + 30, y, colour, dash);
+  }
+  Printf(out, "<text x=\"%.1f\" y=\"%.1f\">%s</text>\n", x + 38, y + 4, text);
+}
+
+// Top left; with the estimator's entries, bottom right (the forecast runs along the top).
+void DrawLegend(std::string& out, const Panel& p, bool band, bool estimates) {
+  const int lines = 2 + (band ? 1 : 0) + (estimates ? 2 : 0);
+  const double width = band || estimates ? 268 : 150, height = 22.0 * lines + 2;
+  const double x = estimates ? p.left + p.width - width - 4 : p.left + 14;
+  const double y = estimates ? p.top + p.height - height - 4 + 12 : p.top + 18;
   Printf(out,
-         "<rect x=\"%.1f\" y=\"%.1f\" width=\"%d\" height=\"%d\" fill=\"white\" "
+         "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.0f\" height=\"%.0f\" fill=\"white\" "
          "stroke=\"#999\"/>\n",
-         x - 6, y - 12, band ? 250 : 150, band ? 68 : 46);
-  Printf(out,
-         "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
-         "stroke-width=\"2\"/>\n",
-         x, y, x + 30, y, kMeasuredColour);
-  Printf(out, "<text x=\"%.1f\" y=\"%.1f\">measured</text>\n", x + 38, y + 4);
-  Printf(out,
-         "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
-         "stroke-width=\"2\" stroke-dasharray=\"6 3\"/>\n",
-         x, y + 22, x + 30, y + 22, kPredictedColour);
-  Printf(out, "<text x=\"%.1f\" y=\"%.1f\">predicted (twin)</text>\n", x + 38, y + 26);
-  if (!band) return;
-  Printf(out,
-         "<rect x=\"%.1f\" y=\"%.1f\" width=\"30\" height=\"10\" fill=\"%s\" "
-         "fill-opacity=\"0.18\"/>\n",
-         x, y + 39, kPredictedColour);
-  Printf(out, "<text x=\"%.1f\" y=\"%.1f\">1-sigma flow-stress band (cross-validation)</text>\n",
-         x + 38, y + 48);
+         x - 6, y - 12, width, height);
+  double row = y;
+  LegendEntry(out, x, row, kMeasuredColour, "none", false, "measured");
+  LegendEntry(out, x, row += 22, kPredictedColour, "6 3", false, "predicted (twin)");
+  if (band) {
+    LegendEntry(out, x, row += 22, kPredictedColour, "", true,
+                "1-sigma flow-stress band (cross-validation)");
+  }
+  if (!estimates) return;
+  LegendEntry(out, x, row += 22, kEstimateColour, "2 2", false, "estimator's load");
+  LegendEntry(out, x, row += 22, kEstimateColour, "8 3 2 3", false,
+              "forecast end load, 1 sigma band");
 }
 
 void DrawPanel(std::string& out, Panel p, const Series& measured, const Series& predicted,
                const Series& band_high, const Series& band_low, const char* title,
-               const char* x_label, const char* y_label) {
-  Fit({&measured, &predicted, &band_high, &band_low}, p);
+               const char* x_label, const char* y_label, const Series* forecast_high = nullptr) {
+  const bool estimates = forecast_high != nullptr && !forecast_high->empty();
+  static const Series kNone;
+  Fit({&measured, &predicted, &band_high, &band_low, estimates ? forecast_high : &kNone}, p);
   Printf(out,
          "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" font-weight=\"bold\">%s"
          "</text>\n",
@@ -256,7 +273,7 @@ void DrawPanel(std::string& out, Panel p, const Series& measured, const Series& 
   DrawBand(out, p, band_high, band_low);
   DrawSeries(out, p, measured, kMeasuredColour, "none");
   DrawSeries(out, p, predicted, kPredictedColour, "6 3");
-  DrawLegend(out, p, !band_high.empty());
+  DrawLegend(out, p, !band_high.empty(), estimates);
 }
 
 // One estimate against stroke with its 1-sigma band, in the estimator's colour; `note` under
@@ -341,18 +358,17 @@ std::string ReportSvg(const std::vector<ReplayRow>& rows, const Accuracy& accura
          static_cast<long long>(accuracy.samples_used), in_band.c_str());
   const Panel load_panel{.left = 90, .top = 90, .width = 420, .height = 340};
   DrawPanel(out, load_panel, c.load_measured, c.load_predicted, c.load_band_high, c.load_band_low,
-            "Press load against stroke", "stroke (ram position) [mm]", "load [kN]");
+            "Press load against stroke", "stroke (ram position) [mm]", "load [kN]",
+            &c.forecast_high);
   if (estimates) {
     // The same scales as DrawPanel fitted: the corrected load and the forecast with its band.
     Panel p = load_panel;
-    Fit({&c.load_measured, &c.load_predicted, &c.load_band_high, &c.load_band_low}, p);
+    Fit({&c.load_measured, &c.load_predicted, &c.load_band_high, &c.load_band_low,
+         &c.forecast_high},
+        p);
     DrawBand(out, p, c.forecast_high, c.forecast_low, kEstimateColour);
     DrawSeries(out, p, c.load_corrected, kEstimateColour, "2 2");
     DrawSeries(out, p, c.forecast, kEstimateColour, "8 3 2 3");
-    Printf(out,
-           "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" fill=\"%s\">green: estimator's "
-           "load (dotted), forecast of the end load with 1 sigma (dash-dot)</text>\n",
-           p.left + p.width - 6, p.top + p.height - 8, kEstimateColour);
     DrawEstimates(out, c, accuracy);
   }
   DrawPanel(out, Panel{.left = 640, .top = 90, .width = 420, .height = 340}, c.stress_measured,
