@@ -71,6 +71,13 @@ solver::PressConfig<double> MemberConfig(const solver::PressConfig<double>& pres
   return m;
 }
 
+// The billet temperature offset of member i [K]: 0 for the friction members, then -/+ the step.
+double OffsetOf(std::size_t i, std::size_t members, double step_K) {
+  if (i + 2 == members) return -step_K;
+  if (i + 1 == members) return step_K;
+  return 0.0;
+}
+
 }  // namespace
 
 EstimatorConfig EstimatorConfigFor(const EstimatorOptions& options, double end_stroke_m,
@@ -144,13 +151,6 @@ Estimator::Estimator(const solver::PressConfig<double>& press, const EstimatorCo
 }
 
 Estimator::~Estimator() = default;
-
-// The billet temperature offset of member i [K]: 0 for the friction members, then -/+ the step.
-static double OffsetOf(std::size_t i, std::size_t members, double step_K) {
-  if (i + 2 == members) return -step_K;
-  if (i + 1 == members) return step_K;
-  return 0.0;
-}
 
 // Every member through the case's nominal stroke: ln load on an even grid of die travel.
 void Estimator::RunReferenceTrajectories(double ram_speed_m_per_s) {
@@ -261,25 +261,26 @@ double Estimator::member_load_N(std::size_t i) const {
 }
 
 double Estimator::LnLoadAt(double mu, double dT_K, const double* ln_p) const {
-  // ln P(mu): the friction members' segment holding mu (extrapolated at the ends).
   const std::size_t m = config_.mu_nodes.size();
-  std::size_t seg = 0;
+  std::size_t seg = 0;  // the friction members' segment holding mu (extrapolated at the ends)
   while (seg + 2 < m && mu > config_.mu_nodes[seg + 1])
     ++seg;
   const double a = config_.mu_nodes[seg], b = config_.mu_nodes[seg + 1];
   const double friction = ln_p[seg] + (mu - a) / (b - a) * (ln_p[seg + 1] - ln_p[seg]);
-  return friction +
-         ((dT_K < 0) ? -dT_K : dT_K) / config_.temperature_step_K *
-             (ln_p[dT_K < 0 ? m : m + 1] - ln_p[static_cast<std::size_t>(config_.reference_node)]);
+  return friction + TemperatureEffect(dT_K, ln_p);
+}
+
+// D(dT) of (1): the cold or the hot member's ln load over the reference's, scaled [-].
+double Estimator::TemperatureEffect(double dT_K, const double* ln_p) const {
+  const std::size_t m = config_.mu_nodes.size();
+  const double d =
+      ln_p[dT_K < 0 ? m : m + 1] - ln_p[static_cast<std::size_t>(config_.reference_node)];
+  return std::abs(dT_K) / config_.temperature_step_K * d;
 }
 
 double Estimator::LnLoadAt(const Node& n, const double* ln_p) const {
-  const std::size_t m = config_.mu_nodes.size();
   const std::size_t s = static_cast<std::size_t>(n.segment);
-  const double friction = ln_p[s] + n.weight * (ln_p[s + 1] - ln_p[s]);
-  const double d = ln_p[n.dT_K < 0 ? m : m + 1] -
-                   ln_p[static_cast<std::size_t>(config_.reference_node)];  // D(-/+ step)
-  return friction + std::abs(n.dT_K) / config_.temperature_step_K * d;
+  return ln_p[s] + n.weight * (ln_p[s + 1] - ln_p[s]) + TemperatureEffect(n.dT_K, ln_p);
 }
 
 double Estimator::ReferenceLnLoad(std::size_t member, double s) const {

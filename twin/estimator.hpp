@@ -175,6 +175,7 @@ class Estimator {
   // ln P(mu) + D(dT) of (1) for node n from the members' ln loads ln_p [-].
   double LnLoadAt(const Node& n, const double* ln_p) const;
   double LnLoadAt(double mu, double dT_K, const double* ln_p) const;
+  double TemperatureEffect(double dT_K, const double* ln_p) const;
   double ForecastLnLoad(std::size_t member, double s_f, double s) const;
   double ReferenceLnLoad(std::size_t member, double s) const;
   // Mixture of (1) over the nodes (weights in scratch_) for the members' ln loads ln_p;
