@@ -125,4 +125,42 @@ TEST(ForgeReplayCli, ReportSvgIsWellFormedXmlWithSvgRoot) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+// --estimate: the estimates in predictions.csv's extra columns, a per-stroke summary in
+// accuracy.json and on stdout, and report.svg with the estimator's four curves more (the twin's
+// case, its members at 4 across to stay quick).
+TEST(ForgeReplayCli, EstimateWritesTheEstimatesToEveryOutput) {
+  const Outcome r =
+      Replay(kSource / "cases/axial-673K-2.54mm_s-tabulated-implicit.toml",
+             kSource / "tests/data/press-logs/synthetic/mu0.20-dT+0K.csv",
+             "--estimate --estimator-across 4 --press-capacity 90 --forecast-reduction 45");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("stroke 1 estimate at 30 %: mu "));
+  std::ifstream csv(Scratch() / "out" / "predictions.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_THAT(header, HasSubstr(",friction,friction_sigma,temperature_offset_K,"));
+  std::ifstream json(Scratch() / "out" / "accuracy.json");
+  std::ostringstream text;
+  text << json.rdbuf();
+  EXPECT_THAT(text.str(), HasSubstr("\"friction_at_30_percent\""));
+  EXPECT_THAT(text.str(), HasSubstr("\"forecast_at_20_percent_kN\""));
+  if (std::system("python3 -c 'import xml.etree.ElementTree' > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "python3 not available";
+  }
+  const Outcome svg = Execute(
+      "python3 -c \"import sys, xml.etree.ElementTree as E; "
+      "root = E.parse(sys.argv[1]).getroot(); "
+      "n = len(root.findall('.//{http://www.w3.org/2000/svg}polyline')); "
+      "assert n == 8, n\" '" +
+      (Scratch() / "out" / "report.svg").string() + "'");
+  EXPECT_EQ(svg.status, 0) << svg.output;
+}
+
+// --estimator-across out of its range exits 2 naming the option.
+TEST(ForgeReplayCli, EstimatorAcrossOutOfRangeExitsTwo) {
+  const Outcome r = Replay(kCalibrated, kLog673, "--estimate --estimator-across 1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.output, HasSubstr("--estimator-across"));
+}
+
 }  // namespace
