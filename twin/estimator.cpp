@@ -415,8 +415,11 @@ void Estimator::FillEstimate(double measured_load_N) {
   Forecast();
   e.alarms = 0;
   if (e.updates > 0) {
-    if (e.mu > config_.alarm_friction) e.alarms |= lcmt_twin_estimate::ALARM_FRICTION;
-    if (std::abs(e.dT_K) > config_.alarm_temperature_K) {
+    // Beyond the threshold by more than one sigma: the first, uncertain updates raise nothing.
+    if (e.mu - e.mu_sigma > config_.alarm_friction) {
+      e.alarms |= lcmt_twin_estimate::ALARM_FRICTION;
+    }
+    if (std::abs(e.dT_K) - e.dT_sigma_K > config_.alarm_temperature_K) {
       e.alarms |= lcmt_twin_estimate::ALARM_TEMPERATURE;
     }
     if (residual_run_ >= config_.alarm_residual_samples) {
