@@ -67,6 +67,10 @@ solver::PressConfig<double> MemberConfig(const solver::PressConfig<double>& pres
   // Friction reaches the billet only through penalty die faces (solver/implicit/quasi_static.hpp).
   m.dies.contact = solver::DieContact::kPenalty;
   m.dies.friction_coefficient = mu;
+  // Implicit whatever the twin's own model runs: explicit copies with friction would need the
+  // time steps of a fine model (issue 12).
+  m.integration = solver::Integration::kImplicitQuasiStatic;
+  m.formulation = solver::Formulation::kTotalLagrangian;
   m.implicit.solve_travel_over_gap = c.member_solve_travel_over_gap;
   return m;
 }
@@ -249,11 +253,16 @@ void Estimator::BeginStroke(double billet_thermocouple_K) {
 
 bool Estimator::Advance(double t_s, double die_position_m, double top_die_K, double bottom_die_K) {
   if (!started_ || failed_) return !failed_;
-  for (const std::unique_ptr<Model>& m : members_) {
-    m->SetDieTemperatures(top_die_K, bottom_die_K);
-    if (m->AdvanceTo(t_s, die_position_m).status != solver::StepStatus::kOk) failed_ = true;
+  for (std::size_t i = 0; i < members_.size(); ++i) {
+    members_[i]->SetDieTemperatures(top_die_K, bottom_die_K);
+    const solver::StepReport r = members_[i]->AdvanceTo(t_s, die_position_m);
+    if (r.status != solver::StepStatus::kOk) {
+      failed_ = true;
+      failure_ = {.member = static_cast<int>(i), .status = r.status, .stroke_m = die_position_m};
+      return false;
+    }
   }
-  return !failed_;
+  return true;
 }
 
 double Estimator::member_load_N(std::size_t i) const {

@@ -2,7 +2,8 @@
 //
 // Two unknowns: the dies' Coulomb friction coefficient mu and the billet's temperature offset dT
 // from its thermocouple. A few copies of the press model ("members") run in step with the twin's
-// own model, on the same measured ram motion and die temperatures, each at fixed parameters:
+// own model, on the same measured ram motion and die temperatures, each at fixed parameters
+// (the implicit quasi-static model with penalty die faces, whatever the twin's own model runs):
 //   - one member per friction node mu_1 < ... < mu_m at dT = 0 (the thermocouple's reading),
 //   - two members at the reference node mu_r and dT = -/+ temperature_step_K.
 // Between the members the measured load z is modelled in ln load as
@@ -139,8 +140,15 @@ class Estimator {
   void BeginStroke(double billet_thermocouple_K);
   // The members advanced to the model time t [s] with the top die at `die_position_m` and the
   // dies at the given temperatures [K]. Returns false when a member failed (no more updates this
-  // stroke). Allocation-free.
+  // stroke; failure() says which and why). Allocation-free.
   bool Advance(double t_s, double die_position_m, double top_die_K, double bottom_die_K);
+  struct Failure {
+    int member = -1;  // index (friction members first, then the cold and the hot one)
+    solver::StepStatus status = solver::StepStatus::kOk;
+    double stroke_m = 0;  // die travel it failed at [m]
+  };
+  bool failed() const { return failed_; }
+  const Failure& failure() const { return failure_; }
   // One measured load [N] (NaN: none) at the members' current stroke, `forming` when the die is
   // pressing (contact or forming phase). Fills the estimate. Allocation-free.
   const Estimate& Observe(double measured_load_N, bool forming);
@@ -194,6 +202,7 @@ class Estimator {
   double stroke_m_ = 0;  // [m]
   double last_update_stroke_m_ = 0, last_walk_stroke_m_ = 0;
   bool failed_ = false, started_ = false;
+  Failure failure_;
   bool forming_ = false;  // the last sample was pressing (no forecast while the die retracts)
   int residual_run_ = 0;  // usable samples in a row beyond alarm_residual_sigmas
   Estimate estimate_;

@@ -278,9 +278,14 @@ void TwinCore::DriveModel(Phase phase, double die_position_m) {
   // The measured die temperatures (the latest valid ones) set the contact conductance's sink.
   model_.SetDieTemperatures(s.top_die_temperature_K, s.bottom_die_temperature_K);
   Advance(ModelTime(s.utime), die_position_m);
-  if (estimator_) {
-    estimator_->Advance(ModelTime(s.utime), die_position_m, s.top_die_temperature_K,
-                        s.bottom_die_temperature_K);
+  if (estimator_ && !estimator_->failed() &&
+      !estimator_->Advance(ModelTime(s.utime), die_position_m, s.top_die_temperature_K,
+                           s.bottom_die_temperature_K)) {
+    const Estimator::Failure& f = estimator_->failure();
+    SetError(ErrorKind::kSolver,
+             "estimator: model copy %d: %s at %.4g mm: no estimate for the rest of stroke %d",
+             f.member, solver::ToString(f.status), f.stroke_m * 1e3,
+             static_cast<int>(tracker_.stroke()));
   }
 }
 
