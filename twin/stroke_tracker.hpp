@@ -44,8 +44,12 @@ class StrokeTracker {
   Phase phase() const { return phase_; }
   // Strokes (contacts) seen since start; 0 before the first contact, 1.
   std::int32_t stroke() const { return stroke_; }
-  // False while in a stroke the twin joined in the middle of.
+  // False while in a stroke the twin joined in the middle of, or abandoned.
   bool tracked() const { return tracked_; }
+  // Gives up the stroke in progress (its billet's history is lost, e.g. the input stopped for
+  // longer than a plausible dwell): untracked until the next approach, like a stroke joined in
+  // the middle.
+  void Abandon() { tracked_ = false; }
 
  private:
   Phase Next(double position_m, double velocity_m_per_s, StrokeEvent& event);

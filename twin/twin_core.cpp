@@ -113,6 +113,11 @@ TwinCore::TwinCore(const solver::PressConfig<double>& press, const TwinConfig& c
     throw std::invalid_argument("twin: status_interval_s = " +
                                 std::to_string(config.status_interval_s) + " s; expected > 0 s");
   }
+  if (!(config.max_dwell_s >= 0.0) || config.dwell_heat_steps < 1) {
+    throw std::invalid_argument(
+        "twin: max_dwell_s = " + std::to_string(config.max_dwell_s) + " s, dwell_heat_steps = " +
+        std::to_string(config.dwell_heat_steps) + "; expected >= 0 s and >= 1");
+  }
   if (config.max_steps_per_sample < 0) {
     throw std::invalid_argument(
         "twin: max_steps_per_sample = " + std::to_string(config.max_steps_per_sample) +
@@ -126,6 +131,7 @@ TwinCore::TwinCore(const solver::PressConfig<double>& press, const TwinConfig& c
 
 void TwinCore::BeginCycle() {
   prediction_ready_ = field_ready_ = status_ready_ = false;
+  stale_this_cycle_ = false;
 }
 
 bool TwinCore::Process(const Measurement& m) {
@@ -230,13 +236,63 @@ void TwinCore::Track(const Verdict& v) {
     anchor_offset_s_ = -model_.solver().state().time;
     status_clock_ = field_clock_ = false;
   }
+  const Phase before = tracker_.phase();
   const RamEstimate e = filter_.Add(s.utime, s.ram_position_m);
   const StrokeEvent event = tracker_.Update(e.die_position_m, e.velocity_m_per_s);
   if (event.approach_started) ResetModel(s.billet_temperature_K);
   if (event.contact) StartStroke(event, s.utime);
+  const bool gap = v.gap_s > validator_.config().hold_s;
+  stale_this_cycle_ = v.stale_entered;
+  if (gap && !event.approach_started && !event.contact &&
+      (before == Phase::kContact || before == Phase::kForming || before == Phase::kRetraction)) {
+    HoldOverGap(v, e.die_position_m);
+  }
+  if (has_previous_ && !gap && v.gap_s > 0.0) regular_interval_s_ = v.gap_s;
   DriveModel(event.phase, e.die_position_m);
   previous_utime_ = s.utime;
   has_previous_ = true;
+}
+
+// A gap of v.gap_s > hold_s in the middle of a stroke: a dwell, or the stroke is abandoned (the
+// rule in the header comment). Costs dwell_heat_steps thermal steps at most.
+void TwinCore::HoldOverGap(const Verdict& v, double die_position_m) {
+  if (!tracker_.tracked() || model_failed_) return;
+  if (v.gap_s > config_.max_dwell_s) {
+    char why[Status::MAX_ERROR_LENGTH];
+    std::snprintf(why, sizeof why, "%.6g s without an accepted sample, beyond a plausible dwell",
+                  v.gap_s);
+    AbandonStroke(why);
+    return;
+  }
+  const double hold_s = validator_.config().hold_s;
+  const double motion_s =
+      std::min(regular_interval_s_ > 0.0 ? regular_interval_s_ : hold_s, v.gap_s);
+  const double travel_m = std::abs(die_position_m - die_position_m_);
+  if (travel_m > validator_.config().max_ram_speed_m_per_s * motion_s) {
+    char why[Status::MAX_ERROR_LENGTH];
+    std::snprintf(why, sizeof why, "the ram moved %.6g m during a %.6g s gap", travel_m, v.gap_s);
+    AbandonStroke(why);
+    return;
+  }
+  const solver::StepReport report = model_.Dwell(v.gap_s - motion_s, config_.dwell_heat_steps);
+  if (report.status != solver::StepStatus::kOk) {
+    model_failed_ = true;
+    SetError(ErrorKind::kSolver, "solver: %s in a %.6g s dwell, stroke %d",
+             solver::ToString(report.status), v.gap_s, static_cast<int>(tracker_.stroke()));
+    return;
+  }
+  stale_this_cycle_ = true;
+  SetError(ErrorKind::kDwell,
+           "utime %lld: %.6g s without an accepted sample: held as a dwell, stroke %d resumes",
+           Ll(validator_.sample().utime), v.gap_s, static_cast<int>(tracker_.stroke()));
+}
+
+// Gives up the stroke in progress, saying why.
+void TwinCore::AbandonStroke(const char* why) {
+  tracker_.Abandon();
+  untracked_reported_ = true;
+  SetError(ErrorKind::kAbandoned, "utime %lld: %s: stroke %d abandoned until the next approach",
+           Ll(validator_.sample().utime), why, static_cast<int>(tracker_.stroke()));
 }
 
 // The next billet: the model back to its reference state, at a billet temperature [K].
@@ -274,7 +330,10 @@ void TwinCore::DriveModel(Phase phase, double die_position_m) {
 
 void TwinCore::StartStroke(const StrokeEvent& event, std::int64_t utime) {
   ResetModel(validator_.sample().billet_temperature_K);
-  if (has_previous_) {
+  // After a gap the crossing's time is unknown (and interpolating across it would step the
+  // model through the gap): the stroke starts at this sample.
+  if (has_previous_ &&
+      static_cast<double>(utime - previous_utime_) * kMicrosecond_s <= validator_.config().hold_s) {
     // The die crossed 0 a fraction f of the way from the previous sample to this one.
     anchor_utime_ = previous_utime_;
     anchor_offset_s_ =
@@ -364,7 +423,7 @@ void TwinCore::MaybeField() {
 
 std::int8_t TwinCore::DisplayState() const {
   if (stopped_) return Status::STOPPED;
-  if (validator_.stale()) return Status::STALE;
+  if (validator_.stale() || stale_this_cycle_) return Status::STALE;
   if (!validator_.has_accepted()) return Status::WAITING;
   return StateOf(tracker_.phase());
 }

@@ -18,6 +18,26 @@
 //        status_interval_s of press time, on every change of state and on a new kind of error).
 // The model's time within a stroke is computed from utime differences only, so a stroke gives
 // the same predictions wherever it falls in a log.
+//
+// Gaps and clock jumps (bounded cycles). An accepted sample that comes more than the validator's
+// hold_s after the previous accepted one (a long gap, a DAQ pause, a forward clock jump) is not
+// stepped through: the mechanical work of one cycle never exceeds about hold_s of press time.
+// The rule, in the middle of a tracked stroke (contact, forming, retraction):
+//   gap <= hold_s             normal: the model is advanced over the interval;
+//   hold_s < gap <= max_dwell_s  a dwell: the mechanics hold (PressModel::Dwell: nothing moves)
+//                             for the gap minus the last regular sample interval, the heat
+//                             advances over it in dwell_heat_steps implicit steps, then the die
+//                             moves to the new position over that last interval. The status of
+//                             that sample says STALE, the next one the stroke's state again;
+//                             the stroke continues. If the ram moved farther during the gap than
+//                             the glitch rate limit allows over that interval, the billet's
+//                             history is unknown: as below;
+//   gap > max_dwell_s         the stroke is abandoned (the billet has long been taken out or gone
+//                             cold): no predictions (SOLVER_FAILED) until the ram is next seen
+//                             above the billet, whose approach loads a fresh billet as usual.
+// Outside a stroke (waiting, approach) nothing is stepped, so a gap costs nothing. A contact
+// right after a gap is anchored at the sample itself (not interpolated across the gap). A clock
+// that restarts (runs backwards) is re-anchored by the validator and costs no step either.
 #pragma once
 
 #include <cstdarg>
@@ -57,6 +77,12 @@ struct TwinConfig {
   // Solver steps allowed per measurement; the rest waits for the next one (lag_s > 0,
   // SOLVER_BEHIND). 0 = no limit, 1.
   std::int64_t max_steps_per_sample = 0;
+  // Longest gap in the input that a stroke survives as a dwell (mechanics held, heat advanced);
+  // a longer one abandons the stroke (see the header comment). A billet held 10 minutes in the
+  // dies is far below its forging temperature, s.
+  double max_dwell_s = 600.0;
+  // Thermal steps (implicit: CVODE's BDF) over one dwell, whatever its length, 1.
+  int dwell_heat_steps = 4;
 };
 
 class TwinCore {
@@ -104,6 +130,8 @@ class TwinCore {
     kUntracked,
     kSolver,
     kStopped,
+    kDwell,
+    kAbandoned,
   };
 
   void BeginCycle();
@@ -112,6 +140,8 @@ class TwinCore {
   void Track(const Verdict& v);
   void ResetModel(double billet_temperature_K);
   void StartStroke(const StrokeEvent& event, std::int64_t utime);
+  void HoldOverGap(const Verdict& v, double die_position_m);
+  void AbandonStroke(const char* why);
   void DriveModel(Phase phase, double die_position_m);
   void Advance(double t_target_s, double die_position_m);
   void FillPrediction();
@@ -139,8 +169,12 @@ class TwinCore {
   double anchor_offset_s_ = 0;       // s
   std::int64_t previous_utime_ = 0;  // previous accepted sample, us
   bool has_previous_ = false;
-  double die_position_m_ = 0;  // top die stroke commanded to the model so far, m
-  bool model_failed_ = false;  // the solver failed this stroke: no more steps until a reset
+  // The last interval between accepted samples that was no gap (<= hold_s): the time the die
+  // takes to its new position after a dwell, s.
+  double regular_interval_s_ = 0;
+  bool stale_this_cycle_ = false;  // this sample ended a stale episode: the status says STALE
+  double die_position_m_ = 0;      // top die stroke commanded to the model so far, m
+  bool model_failed_ = false;      // the solver failed this stroke: no more steps until a reset
   std::int8_t solver_status_ = lcmt_twin_prediction::SOLVER_OK;
   double lag_s_ = 0;  // s
   bool stopped_ = false;

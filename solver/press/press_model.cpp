@@ -345,6 +345,29 @@ StepReport PressModel<S, Dim, Solver>::AdvanceTo(S t_end, S stroke_end) {
 }
 
 template <typename S, int Dim, typename Solver>
+StepReport PressModel<S, Dim, Solver>::Dwell(S duration,
+                                             int heat_steps) requires(kTotalLagrangian) {
+  if (!(duration > S(0))) return {};
+  solver_.mutable_state().time += duration;
+  if (implicit_) {
+    // Shift the implicit timeline past the dwell: the next increment then divides its travel by
+    // the time the die moved, not by the dwell, and the next thermal interval (the plastic heat
+    // pending since the last one) keeps its own length.
+    solved_time_ += duration;
+    thermal_time_ += duration;
+  }
+  if (!heat_) return {};
+  const int steps = std::max(1, heat_steps);
+  std::fill(heat_source_.begin(), heat_source_.end(), S(0));  // no plastic work while held
+  for (int k = 0; k < steps; ++k) {
+    thermal_report_ =
+        heat_->Advance(duration / S(steps), solver_.state().F, heat_source_, solver_.temperature());
+    if (thermal_report_.status != ThermalStatus::kOk) return {StepStatus::kThermalFailure, -1};
+  }
+  return {};
+}
+
+template <typename S, int Dim, typename Solver>
 void PressModel<S, Dim, Solver>::AccumulateHeat(S dt) {
   if (!heat_) return;
   const auto& q = solver_.state().heat_source;

@@ -158,6 +158,14 @@ class PressModel {
   // temperatures then advance over the whole interval in one thermal step (operator split), with
   // the plastic heat of the interval as the source. Allocation-free.
   StepReport AdvanceTo(S t_end, S stroke_end);
+  // A dwell of `duration` [s]: the mechanics hold (positions, velocities, stresses, plastic
+  // state and the die stay as they are; nothing is stepped) while the clock moves on by
+  // `duration` and, with heat on, the temperatures advance over it in `heat_steps` equal thermal
+  // steps with no plastic heat (CVODE's implicit BDF on any step longer than the explicit
+  // limit). So the cost is a few thermal steps whatever the duration; a mechanical advance over
+  // the same time would take duration / time_step() steps. With implicit integration the next
+  // increment's rates exclude the dwell. Allocation-free.
+  StepReport Dwell(S duration, int heat_steps) requires(kTotalLagrangian);
   // Die temperatures [K] for the contact conductance (the twin feeds measured ones).
   void SetDieTemperatures(S top, S bottom);
   // Implicit integration: the last increment's report and the run's totals (increments,

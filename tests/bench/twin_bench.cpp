@@ -12,6 +12,7 @@
 // what the floor sees, preemption by other processes included), cpu_median_us, cpu_p99_us (this
 // thread's CPU time for the same cycle), beyond_median_us, beyond_p99_us (CPU time, cycle -
 // solver), and rtf = press time / summed wall-clock cycle time (> 1: faster than the press).
+// BM_TwinGap: the longest cycle when the press clock jumps forward mid-stroke (issue 17).
 #include <lcm/lcm.h>
 #include <time.h>
 
@@ -139,6 +140,49 @@ void BM_TwinCycle(benchmark::State& state) {
   state.counters["measurements"] = static_cast<double>(input.size());
 }
 BENCHMARK(BM_TwinCycle)->Arg(100)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The twin's case (cases/axial-673K-2.54mm_s-tabulated-implicit.toml: implicit, heat on, 16
+// across), the main job's.
+const forgetwin::sim::Case& TwinCase() {
+  static const forgetwin::sim::Case c = forgetwin::sim::ReadCase(
+      FORGETWIN_SOURCE_DIR "/cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
+  return c;
+}
+
+// Bounded cycles (issue 17): the 100 Hz stroke with its clock jumping forward by range(1) ms
+// half-way through the forming (a DAQ pause; 190 ms is just under the validator's hold_s and is
+// stepped through, longer is a dwell, beyond TwinConfig::max_dwell_s (600 s) the stroke is
+// abandoned),
+// on the default case (range(0) = 0) or the twin's case (1). Counters: jump_cycle_us (the
+// cycle of the first sample after the jump), cycle_max_us and cycle_median_us over the stroke
+// (wall clock), cycle_cpu_max_us (this thread's CPU time, the longest cycle).
+void BM_TwinGap(benchmark::State& state) {
+  const forgetwin::sim::Case& c = state.range(0) == 0 ? DefaultCase() : TwinCase();
+  const std::int64_t jump_us = state.range(1) * 1000;
+  std::vector<forgetwin::lcmt_press_measurement> input = Stroke(c, 100);
+  const std::size_t jump_at = input.size() / 2;
+  for (std::size_t i = jump_at; i < input.size(); ++i)
+    input[i].utime += jump_us;
+  std::vector<double> cycle(input.size()), cpu(input.size());
+  for (auto _ : state) {
+    twin::TwinCore core(c.press);
+    for (std::size_t i = 0; i < input.size(); ++i) {
+      const auto t0 = Clock::now();
+      const double c0 = ThreadCpuMicro();
+      core.Process(input[i]);
+      cpu[i] = ThreadCpuMicro() - c0;
+      cycle[i] = Micro(Clock::now() - t0);
+    }
+  }
+  state.counters["jump_cycle_us"] = cycle[jump_at];
+  state.counters["cycle_max_us"] = Percentile(cycle, 1.0);
+  state.counters["cycle_median_us"] = Percentile(cycle, 0.5);
+  state.counters["cycle_cpu_max_us"] = Percentile(cpu, 1.0);
+}
+BENCHMARK(BM_TwinGap)
+    ->ArgsProduct({{0, 1}, {190, 100'000, 599'000, 86'400'000}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -39,7 +39,7 @@ add_custom_target(twin_live_test_deps DEPENDS forge-twin forge-log-convert twin_
 # Benchmark (its source sits with the other benchmarks in tests/bench/).
 forgetwin_add_benchmark(NAME bench_twin SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/../bench/twin_bench.cpp
   LIBS ft_twin_node ft_case forgetwin_strict
-  SMOKE_ARGS --benchmark_filter=BM_TwinCycle/100/)
+  SMOKE_ARGS "--benchmark_filter=BM_TwinCycle/100/|BM_TwinGap/0/100000")
 if(TARGET bench_twin)  # benchmarks are off in the sanitizer build
   target_compile_definitions(bench_twin PRIVATE FORGETWIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

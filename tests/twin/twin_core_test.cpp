@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -260,6 +261,126 @@ TEST(TwinCore, JoiningMidStrokeGivesNoPredictedValuesUntilTheNextApproach) {
   EXPECT_EQ(core->prediction().solver_status, P::SOLVER_FAILED);
   EXPECT_TRUE(std::isnan(core->prediction().predicted_load_N));
   EXPECT_EQ(core->prediction().stroke, 0);
+}
+
+// The nominal log with its clock jumping `jump_us` forward from row `from` on (a DAQ pause).
+std::vector<M> JumpedLog(std::size_t from, std::int64_t jump_us) {
+  std::vector<M> log = test::ReadLog(test::kNominalLog);
+  for (std::size_t i = from; i < log.size(); ++i)
+    log[i].utime += jump_us;
+  return log;
+}
+
+std::string ErrorText(const S& status) {
+  return std::string(reinterpret_cast<const char*>(status.last_error),
+                     static_cast<std::size_t>(status.last_error_length));
+}
+
+// A 100 s forward clock jump at 3.0 s, mid-forming: a dwell. The jump's cycle takes no more solver
+// steps than a regular one (it used to step through the 100 s: 8 s of wall time) and allocates
+// nothing; its status says STALE and the next one FORMING; the stroke goes on with the loads of
+// the log without the jump (this case is isothermal, so the dwell itself changes nothing): the
+// ram filter starts afresh after the gap, so for its window (0.2 s) the loads differ by up to
+// 5 % (measured 3.8 %), then by less than 0.5 % (0.14 %).
+TEST(TwinCore, ForwardClockJumpMidStrokeIsADwellThenTheStrokeResumes) {
+  const auto plain = MakeCore();
+  const std::vector<P> reference = Predictions(*plain, test::ReadLog(test::kNominalLog));
+  const auto core = MakeCore();
+  const std::vector<M> log = JumpedLog(300, 100'000'000);
+  std::vector<P> out;
+  std::int64_t steps_before_jump = 0, steps_regular = 0;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    if (i == 300) {
+      forgetwin::test::HeapGuard guard("TwinCore::Process over a dwell");
+      ASSERT_TRUE(core->Process(log[i]));
+    } else {
+      ASSERT_TRUE(core->Process(log[i])) << i;
+    }
+    out.push_back(core->prediction());
+    if (i == 299) steps_regular = out[299].solver_steps - out[298].solver_steps;
+    if (i == 299) steps_before_jump = core->prediction().solver_steps;
+    if (i == 300) {
+      EXPECT_LE(core->prediction().solver_steps - steps_before_jump, steps_regular + 1);
+      ASSERT_TRUE(core->status_ready());
+      EXPECT_EQ(core->status().state, S::STALE);
+      EXPECT_NE(ErrorText(core->status()).find("held as a dwell, stroke 1 resumes"),
+                std::string::npos)
+          << ErrorText(core->status());
+    }
+    if (i == 301) {
+      ASSERT_TRUE(core->status_ready());
+      EXPECT_EQ(core->status().state, S::FORMING);
+    }
+  }
+  ASSERT_EQ(out.size(), reference.size());
+  double peak = 0, first = 0, settled = 0;  // worst relative differences, 1
+  for (const P& p : reference)
+    peak = std::max(peak, p.predicted_load_N);
+  for (std::size_t i = 300; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].stroke, 1) << i;
+    EXPECT_EQ(out[i].solver_status, reference[i].solver_status) << i;
+    if (reference[i].predicted_load_N < 0.05 * peak) continue;  // released in the retraction
+    const double d = std::abs(out[i].predicted_load_N / reference[i].predicted_load_N - 1.0);
+    (i < 330 ? first : settled) = std::max(i < 330 ? first : settled, d);
+  }
+  std::printf("after the jump: worst %.4f %% in the first 0.3 s, %.4f %% after\n", 100 * first,
+              100 * settled);
+  EXPECT_LT(first, 0.05);
+  EXPECT_LT(settled, 0.005);
+  EXPECT_EQ(core->counts().stale_events, 1);
+}
+
+// A day-long jump mid-stroke is beyond a plausible dwell (max_dwell_s): the stroke is abandoned
+// at no cost (no solver step), with no predicted values until the next approach; the next stroke
+// (the log again, 10 s later) predicts what a fresh twin predicts for it alone, bit for bit.
+TEST(TwinCore, GapBeyondAPlausibleDwellAbandonsTheStrokeUntilTheNextApproach) {
+  constexpr std::int64_t kDay_us = 86'400'000'000;
+  std::vector<M> log = JumpedLog(300, kDay_us);
+  const std::vector<M> one = test::ReadLog(test::kNominalLog);
+  for (M m : one) {
+    m.utime += kDay_us + 10'000'000;
+    m.sequence += 10'000;
+    log.push_back(m);
+  }
+  const auto single = MakeCore();
+  const std::vector<P> alone = Predictions(*single, one);
+  const auto core = MakeCore();
+  std::vector<P> second;
+  std::int64_t steps_before = 0;
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    ASSERT_TRUE(core->Process(log[i])) << i;
+    const P& p = core->prediction();
+    if (i == 299) steps_before = p.solver_steps;
+    if (i == 300) {
+      EXPECT_EQ(p.solver_steps, steps_before);
+      EXPECT_NE(ErrorText(core->status()).find("beyond a plausible dwell"), std::string::npos)
+          << ErrorText(core->status());
+    }
+    if (i >= 300 && i < one.size()) {
+      EXPECT_EQ(p.solver_status, P::SOLVER_FAILED) << i;
+      EXPECT_TRUE(std::isnan(p.predicted_load_N)) << i;
+    }
+    if (i >= one.size()) second.push_back(p);
+  }
+  ASSERT_EQ(second.size(), alone.size());
+  for (std::size_t i = 0; i < alone.size(); ++i)
+    ExpectSameStrokePrediction(alone[i], second[i], i);
+  EXPECT_EQ(core->status().stroke, 2);
+}
+
+// A gap after which the ram stands 1 mm further than it could have gone in one sample interval
+// at the glitch rate limit: what happened to the billet in between is unknown, so the stroke is
+// abandoned rather than squeezed 1 mm in 10 ms.
+TEST(TwinCore, RamThatMovedDuringAGapAbandonsTheStroke) {
+  std::vector<M> log = JumpedLog(300, 1'000'000);
+  for (std::size_t i = 300; i < log.size(); ++i)
+    log[i].ram_position_m += 1e-3;
+  const auto core = MakeCore();
+  for (std::size_t i = 0; i <= 300; ++i)
+    ASSERT_TRUE(core->Process(log[i])) << i;
+  EXPECT_EQ(core->prediction().solver_status, P::SOLVER_FAILED);
+  EXPECT_NE(ErrorText(core->status()).find("the ram moved"), std::string::npos)
+      << ErrorText(core->status());
 }
 
 TEST(TwinCore, NonAxisymmetricCaseIsRejected) {

@@ -326,6 +326,41 @@ TEST(PressModelHeat, CoupledStepWithCvodeMakesNoHeapAllocation) {
   EXPECT_EQ(press.thermal_report().status, ThermalStatus::kOk);
 }
 
+// A dwell (the twin's rule for a long gap in the input): the mechanics hold bit for bit, the
+// clock moves on by the dwell, and the temperatures advance as the same 10 s held under 200 C
+// dies stepped mechanically (44,000 explicit steps, the die standing still) within 0.05 K of a
+// fall of tens of kelvin, in four thermal steps and without allocating.
+TEST(PressModelHeat, DwellHoldsTheMechanicsAndAdvancesTheHeatInAFewThermalSteps) {
+  auto config = HotAxialTest(4);
+  config.thermal.config.contact_conductance = 3000;
+  config.thermal.top_die_temperature = config.thermal.bottom_die_temperature = 473.15;
+  PressModel<double, 2> dwell(config), stepped(config);
+  dwell.AdvanceTo(1.0, 1.0 * kRamSpeed);
+  stepped.AdvanceTo(1.0, 1.0 * kRamSpeed);
+  const auto x = dwell.solver().state().x;
+  const auto v = dwell.solver().state().v;
+  const auto F = dwell.solver().state().F;
+  const std::int64_t steps = dwell.solver().state().steps;
+  const double before = dwell.Outputs().mean_temperature;
+  const double t0 = dwell.solver().state().time;
+  {
+    test::HeapGuard guard;
+    ASSERT_EQ(dwell.Dwell(10.0, 4).status, StepStatus::kOk);
+  }
+  ASSERT_EQ(stepped.AdvanceTo(t0 + 10.0, 1.0 * kRamSpeed).status, StepStatus::kOk);
+  EXPECT_EQ(dwell.solver().state().x, x);
+  EXPECT_EQ(dwell.solver().state().v, v);
+  EXPECT_EQ(dwell.solver().state().F, F);
+  EXPECT_EQ(dwell.solver().state().steps, steps);
+  EXPECT_EQ(dwell.solver().state().time, t0 + 10.0);
+  const double after = dwell.Outputs().mean_temperature;
+  std::printf("dwell 10 s: mean %.3f -> %.3f K (stepped %.3f K), %ld CVODE steps in the last\n",
+              before, after, stepped.Outputs().mean_temperature, dwell.thermal_report().steps);
+  EXPECT_LT(after, before - 20.0);
+  EXPECT_NEAR(after, stepped.Outputs().mean_temperature, 0.05);
+  EXPECT_EQ(dwell.thermal_report().path, ThermalPath::kCvode);
+}
+
 }  // namespace
 }  // namespace forgetwin::solver
 
