@@ -103,6 +103,7 @@ json StatusJson(const MonitorState& state) {
   return {{"utime", s.utime},
           {"state", StateName(s.state)},
           {"stroke", s.stroke},
+          {"received", s.received},
           {"accepted", s.accepted},
           {"rejected",
            {{"nan", s.rejected_nan},
@@ -111,6 +112,10 @@ json StatusJson(const MonitorState& state) {
             {"duplicate", s.rejected_duplicate},
             {"glitch", s.rejected_glitch},
             {"bad_fingerprint", s.rejected_bad_fingerprint}}},
+          {"dropped",
+           {{"nan", s.dropped_nan},
+            {"out_of_range", s.dropped_out_of_range},
+            {"missing", s.missing_values}}},
           {"sequence_gaps", s.sequence_gaps},
           {"stale_events", s.stale_events},
           {"last_error", state.last_error()}};

@@ -84,15 +84,17 @@ void PrintSummary(const forgetwin::twin::TwinCore& core, const forgetwin::twin::
   const auto& c = core.counts();
   std::printf(
       "forge-twin: stopped after %lld messages: accepted %lld; rejected nan %lld, out of range "
-      "%lld, time backwards %lld, duplicate %lld, glitch %lld, bad fingerprint %lld; "
-      "sequence gaps %lld, stale events %lld; strokes %d; publish errors %lld\n",
+      "%lld, time backwards %lld, duplicate %lld, glitch %lld, bad fingerprint %lld; values "
+      "dropped from accepted samples: nan %lld, out of range %lld, missing %lld; sequence gaps "
+      "%lld, stale events %lld; strokes %d; publish errors %lld\n",
       static_cast<long long>(node.messages()), static_cast<long long>(c.accepted),
       static_cast<long long>(c.rejected_nan), static_cast<long long>(c.rejected_out_of_range),
       static_cast<long long>(c.rejected_time_backwards),
       static_cast<long long>(c.rejected_duplicate), static_cast<long long>(c.rejected_glitch),
-      static_cast<long long>(c.rejected_bad_fingerprint), static_cast<long long>(c.sequence_gaps),
-      static_cast<long long>(c.stale_events), static_cast<int>(core.status().stroke),
-      static_cast<long long>(node.publish_errors()));
+      static_cast<long long>(c.rejected_bad_fingerprint), static_cast<long long>(c.dropped_nan),
+      static_cast<long long>(c.dropped_out_of_range), static_cast<long long>(c.missing_values()),
+      static_cast<long long>(c.sequence_gaps), static_cast<long long>(c.stale_events),
+      static_cast<int>(core.status().stroke), static_cast<long long>(node.publish_errors()));
 }
 
 double SecondsBetween(SteadyClock::time_point a, SteadyClock::time_point b) {

@@ -62,14 +62,19 @@ InputValidator::InputValidator(const ValidatorConfig& config, double initial_bil
 Verdict InputValidator::RejectUndecodable() {
   Verdict v;
   v.rejection = Rejection::kBadFingerprint;
+  ++counts_.received;
   ++counts_.rejected_bad_fingerprint;
   return v;
 }
 
 Verdict InputValidator::Validate(const Measurement& m) {
   Verdict v;
+  ++counts_.received;
   // A sequence number that skips ahead of the last decoded message: messages were lost.
-  if (has_received_ && m.sequence > last_received_sequence_ + 1) v.dropout = true;
+  if (has_received_ && last_received_sequence_ < std::numeric_limits<std::int64_t>::max() &&
+      m.sequence > last_received_sequence_ + 1) {
+    v.dropout = true;
+  }
   has_received_ = true;
   last_received_sequence_ = m.sequence;
 
@@ -106,6 +111,9 @@ Verdict InputValidator::Validate(const Measurement& m) {
 }
 
 Rejection InputValidator::CheckTime(const Measurement& m, Verdict& v) {
+  if (m.utime > config_.max_abs_utime_us || m.utime < -config_.max_abs_utime_us) {
+    return Rejection::kOutOfRange;
+  }
   if (has_last_ && m.utime < last_utime_) {
     if (!Reanchor(m)) return Rejection::kTimeBackwards;
     // The source restarted its clock: forget the old time base, start afresh at this sample.
@@ -211,7 +219,7 @@ void InputValidator::Accept(const Measurement& m, Verdict& v) {
 }
 
 // The value of an optional quantity, or NaN when it is flagged invalid (counted in `missing`),
-// not finite (rejected_nan) or outside [lo, hi] (rejected_out_of_range).
+// not finite (dropped_nan) or outside [lo, hi] (dropped_out_of_range).
 double InputValidator::Optional(const Measurement& m, std::uint16_t bit, double value, double lo,
                                 double hi, std::int64_t& missing, Verdict& v) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -221,9 +229,9 @@ double InputValidator::Optional(const Measurement& m, std::uint16_t bit, double 
     return nan;
   }
   if (!std::isfinite(value)) {
-    ++counts_.rejected_nan;
+    ++counts_.dropped_nan;
   } else if (value < lo || value > hi) {
-    ++counts_.rejected_out_of_range;
+    ++counts_.dropped_out_of_range;
   } else {
     return value;
   }

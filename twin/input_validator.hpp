@@ -4,6 +4,8 @@
 // construction; message time (utime) is the only clock.
 //
 // Checks, in this order, on a decoded message:
+//   0. |utime| above max_abs_utime_us (2^62 us, 146,000 years) -> kOutOfRange: so every
+//      difference and sum of the utimes the twin keeps fits an int64 (a source may send any);
 //   1. time: utime earlier than the last accepted one -> kTimeBackwards; the same utime or the
 //      same sequence number as the last accepted one -> kDuplicate (both dropped).
 //   2. the needed quantity, the ram position: flagged invalid or not finite -> kNaN; outside
@@ -12,8 +14,10 @@
 //      last accepted sample -> kGlitch.
 // An accepted sample's optional quantities (load, billet and die temperatures) are judged one by
 // one: a value flagged invalid is counted as missing; a value flagged valid but not finite, or
-// outside its range, is dropped and counted (rejected_nan / rejected_out_of_range) while the rest
-// of the sample is used. A dropped load gives no residual; a dropped temperature keeps the last
+// outside its range, is dropped and counted (dropped_nan / dropped_out_of_range) while the rest
+// of the sample is used. Every message is counted once in `received` and once as accepted or
+// under one rejected_* reason, so accepted + rejected = received; dropped values are counted
+// apart. A dropped load gives no residual; a dropped temperature keeps the last
 // valid one. So an open thermocouple blinds the twin to that temperature, not to the ram.
 //
 // Gaps: a sequence number that skips ahead of the last received one, or a time gap of more than
@@ -35,7 +39,7 @@ enum class Rejection : std::uint8_t {
   kNone = 0,        // accepted
   kBadFingerprint,  // payload did not decode as lcmt_press_measurement
   kNaN,             // ram position flagged invalid, NaN or Inf
-  kOutOfRange,      // ram position outside its plausible range
+  kOutOfRange,      // ram position (or utime) outside its plausible range
   kTimeBackwards,   // utime earlier than the last accepted sample's
   kDuplicate,       // same utime or sequence as the last accepted sample
   kGlitch,          // ram position jump faster than the rate limit
@@ -53,26 +57,41 @@ struct ValidatorConfig {
   double max_ram_speed_m_per_s = 0.5;  // rate limit of the glitch check, m/s
   double hold_s = 0.2;                 // no accepted sample for longer: stale, s
   double dropout_periods = 2.5;        // time gap above this many typical periods: dropout, 1
+  std::int64_t max_abs_utime_us = std::int64_t{1} << 62;  // |utime| beyond: out of range, us
 };
 
-// Counts since start. The first ten are the fields of lcmt_twin_status of the same names.
+// Counts since start. Those of lcmt_twin_status's names are its fields; received = accepted +
+// the six rejected_* (Received() checks it).
 struct ValidatorCounts {
-  std::int64_t accepted = 0;      // samples passed on to the model, 1
-  std::int64_t rejected_nan = 0;  // ram position invalid/NaN (sample dropped), or a
-                                  // load/temperature flagged valid but NaN (value dropped), 1
-  std::int64_t rejected_out_of_range = 0;     // ram position (sample dropped) or load/temperature
-                                              // (value dropped) outside its range, 1
+  std::int64_t received = 0;                  // messages judged (decoded or not), 1
+  std::int64_t accepted = 0;                  // samples passed on to the model, 1
+  std::int64_t rejected_nan = 0;              // ram position invalid/NaN: sample dropped, 1
+  std::int64_t rejected_out_of_range = 0;     // ram position out of range: sample dropped, 1
   std::int64_t rejected_time_backwards = 0;   // samples dropped, 1
   std::int64_t rejected_duplicate = 0;        // samples dropped, 1
   std::int64_t rejected_glitch = 0;           // samples dropped, 1
   std::int64_t rejected_bad_fingerprint = 0;  // messages dropped, 1
   std::int64_t sequence_gaps = 0;             // dropouts seen (sequence or time gap), 1
   std::int64_t stale_events = 0;              // times the input became stale, 1
-  // Not in the status message:
+  // Optional values of accepted samples (load, temperatures) flagged valid but not finite, and
+  // outside their range: dropped, the rest of the sample used, 1.
+  std::int64_t dropped_nan = 0;
+  std::int64_t dropped_out_of_range = 0;
+  // Not in the status message (their sum is its missing_values):
   std::int64_t missing_load = 0;                // accepted samples with the load flagged invalid, 1
   std::int64_t missing_billet_temperature = 0;  // ... billet temperature flagged invalid, 1
   std::int64_t missing_die_temperature = 0;     // die temperatures flagged invalid (each), 1
   std::int64_t time_resets = 0;                 // source clock restarts re-anchored, 1
+
+  // Samples rejected, under any reason, 1.
+  std::int64_t rejected() const {
+    return rejected_nan + rejected_out_of_range + rejected_time_backwards + rejected_duplicate +
+           rejected_glitch + rejected_bad_fingerprint;
+  }
+  // Optional values the source flagged invalid, 1.
+  std::int64_t missing_values() const {
+    return missing_load + missing_billet_temperature + missing_die_temperature;
+  }
 };
 
 // The values of an accepted sample that the twin may use.

@@ -200,8 +200,14 @@ void TwinCore::ReportRejection(const Verdict& v, const Measurement& m) {
   last_rejection_ = v.rejection;
   switch (v.rejection) {
     case Rejection::kOutOfRange:
-      SetError(ErrorKind::kRejected, "rejected utime %lld: ram position %.6g m outside [%g, %g] m",
-               Ll(m.utime), m.ram_position_m, c.ram_position_min_m, c.ram_position_max_m);
+      if (m.utime > c.max_abs_utime_us || m.utime < -c.max_abs_utime_us) {
+        SetError(ErrorKind::kRejected, "rejected utime %lld: outside +-%lld us", Ll(m.utime),
+                 Ll(c.max_abs_utime_us));
+      } else {
+        SetError(ErrorKind::kRejected,
+                 "rejected utime %lld: ram position %.6g m outside [%g, %g] m", Ll(m.utime),
+                 m.ram_position_m, c.ram_position_min_m, c.ram_position_max_m);
+      }
       break;
     case Rejection::kGlitch:
       SetError(ErrorKind::kRejected,
@@ -445,6 +451,10 @@ void TwinCore::UpdateStatus(bool accepted) {
   st.rejected_bad_fingerprint = c.rejected_bad_fingerprint;
   st.sequence_gaps = c.sequence_gaps;
   st.stale_events = c.stale_events;
+  st.received = c.received;
+  st.dropped_nan = c.dropped_nan;
+  st.dropped_out_of_range = c.dropped_out_of_range;
+  st.missing_values = c.missing_values();
   const std::int64_t now = st.utime;
   bool due = st.state != published_state_ || error_code_ != published_error_;
   if (accepted && (!status_clock_ || now >= next_status_utime_)) due = true;

@@ -261,9 +261,12 @@ function renderStatus() {
   badge.textContent = s.state;
   badge.className = `badge ${STATE_CLASS[s.state] || 'warn'}`;
   setText('stroke-number', String(s.stroke));
-  setText('accepted', String(s.accepted));
+  setText('accepted', `${s.received} / ${s.accepted}`);
   for (const [reason, count] of Object.entries(s.rejected)) {
     setText(`rejected-${reason}`, String(count), count > 0);
+  }
+  for (const [reason, count] of Object.entries(s.dropped)) {
+    setText(`dropped-${reason}`, String(count), count > 0);
   }
   setText('gaps', `${s.sequence_gaps} / ${s.stale_events}`);
   setText('last-error', s.last_error || '\u2013');

@@ -91,6 +91,10 @@ Accuracy ComputeAccuracy(const ReplayRun& run, const AccuracyConfig& config,
                         {"duplicate", c.rejected_duplicate},
                         {"glitch", c.rejected_glitch},
                         {"bad_fingerprint", c.rejected_bad_fingerprint}};
+  a.samples_accepted = c.accepted;
+  a.values_dropped = {{"nan", c.dropped_nan},
+                      {"out_of_range", c.dropped_out_of_range},
+                      {"missing", c.missing_values()}};
   a.sequence_gaps = c.sequence_gaps;
   a.stale_events = c.stale_events;
   return a;

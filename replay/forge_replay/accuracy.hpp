@@ -22,18 +22,21 @@ struct AccuracyConfig {
 };
 
 struct Accuracy {
-  double mean_abs_rel_error = 0;     // mean |e| over the window, 1 (0.05 = 5 %); NaN if empty
-  double max_rel_error = 0;          // max |e| over the window, 1; NaN if empty
-  double mean_signed_rel_error = 0;  // mean e, 1 (negative: the model is too soft); NaN if empty
-  double rms_error_kN = 0;           // RMS of F_pred - F_meas, kN; NaN if empty
-  double max_measured_load_kN = 0;   // largest measured load of an accepted sample, kN
-  double load_threshold_kN = 0;      // window threshold, load_fraction x the maximum, kN
-  std::int64_t samples = 0;          // input samples, 1
-  std::int64_t samples_used = 0;     // samples in the window, 1
+  double mean_abs_rel_error = 0;      // mean |e| over the window, 1 (0.05 = 5 %); NaN if empty
+  double max_rel_error = 0;           // max |e| over the window, 1; NaN if empty
+  double mean_signed_rel_error = 0;   // mean e, 1 (negative: the model is too soft); NaN if empty
+  double rms_error_kN = 0;            // RMS of F_pred - F_meas, kN; NaN if empty
+  double max_measured_load_kN = 0;    // largest measured load of an accepted sample, kN
+  double load_threshold_kN = 0;       // window threshold, load_fraction x the maximum, kN
+  std::int64_t samples = 0;           // input samples, 1
+  std::int64_t samples_used = 0;      // samples in the window, 1
+  std::int64_t samples_accepted = 0;  // by the twin: samples - the rejected ones, 1
   // reason -> count, the twin's validator counters in a fixed order: nan, out_of_range,
-  // time_backwards, duplicate, glitch, bad_fingerprint (a value dropped from an accepted sample
-  // is counted under nan / out_of_range as the twin counts it).
+  // time_backwards, duplicate, glitch, bad_fingerprint (whole samples).
   std::vector<std::pair<std::string, std::int64_t>> samples_rejected;
+  // Values dropped from accepted samples (load, temperatures), reason -> count: nan,
+  // out_of_range; and missing, those the source flagged invalid.
+  std::vector<std::pair<std::string, std::int64_t>> values_dropped;
   std::int64_t sequence_gaps = 0;  // dropouts the twin saw, 1
   std::int64_t stale_events = 0;   // times the input went stale, 1
   // With the case's flow-stress band (sim::FlowStressBand, from forge-calibrate's

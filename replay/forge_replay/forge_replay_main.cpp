@@ -61,8 +61,12 @@ void PrintSummary(const forgetwin::replay::ReplayResult& r, double wall_s) {
   std::printf("forge-replay: case %s, log %s\n", r.case_name.c_str(), r.log_name.c_str());
   std::printf("  samples %lld, used (compression window) %lld\n", static_cast<long long>(a.samples),
               static_cast<long long>(a.samples_used));
-  std::printf("  rejected:");
+  std::printf("  accepted %lld; rejected:", static_cast<long long>(a.samples_accepted));
   for (const auto& [reason, count] : a.samples_rejected) {
+    std::printf(" %s %lld", reason.c_str(), static_cast<long long>(count));
+  }
+  std::printf("; values dropped from accepted samples:");
+  for (const auto& [reason, count] : a.values_dropped) {
     std::printf(" %s %lld", reason.c_str(), static_cast<long long>(count));
   }
   std::printf("; sequence gaps %lld, stale %lld\n", static_cast<long long>(a.sequence_gaps),

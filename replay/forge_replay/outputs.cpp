@@ -76,6 +76,11 @@ std::string FormatAccuracyJson(const Accuracy& a, const std::string& case_name,
   for (const auto& [reason, count] : a.samples_rejected)
     rejected[reason] = count;
   j["samples_rejected"] = rejected;
+  j["samples_accepted"] = a.samples_accepted;
+  nlohmann::ordered_json dropped = nlohmann::ordered_json::object();
+  for (const auto& [reason, count] : a.values_dropped)
+    dropped[reason] = count;
+  j["values_dropped"] = dropped;
   j["sequence_gaps"] = a.sequence_gaps;
   j["stale_events"] = a.stale_events;
   j["max_measured_load_kN"] = Number(a.max_measured_load_kN);

@@ -41,8 +41,8 @@ SampleStatus RejectedStatus(const twin::ValidatorCounts& before,
   return SampleStatus::kNaN;
 }
 
-// An accepted sample: predicted, out of a stroke, or failed; a dropped value moves nan or
-// out_of_range although the sample was accepted.
+// An accepted sample: predicted, out of a stroke, or failed; a dropped value moves dropped_nan
+// or dropped_out_of_range.
 SampleStatus AcceptedStatus(const twin::TwinCore& core, const twin::ValidatorCounts& before) {
   const twin::Phase phase = core.phase();
   if (phase == twin::Phase::kWaiting || phase == twin::Phase::kApproach) {
@@ -52,8 +52,8 @@ SampleStatus AcceptedStatus(const twin::TwinCore& core, const twin::ValidatorCou
     return SampleStatus::kNoPrediction;
   }
   const twin::ValidatorCounts& after = core.counts();
-  if (after.rejected_nan != before.rejected_nan ||
-      after.rejected_out_of_range != before.rejected_out_of_range) {
+  if (after.dropped_nan != before.dropped_nan ||
+      after.dropped_out_of_range != before.dropped_out_of_range) {
     return SampleStatus::kValueDropped;
   }
   if (after.missing_load != before.missing_load) return SampleStatus::kMissingLoad;

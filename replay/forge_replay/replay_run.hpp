@@ -28,7 +28,7 @@ namespace forgetwin::replay {
 enum class SampleStatus : std::uint8_t {
   kOk,              // accepted, prediction present, every value used
   kValueDropped,    // accepted and predicted, but a load or temperature was dropped (open
-                    // thermocouple, NaN flagged valid): counted under nan / out_of_range
+                    // thermocouple, NaN flagged valid): counted as a dropped value
   kMissingLoad,     // accepted and predicted, but the source flagged the load invalid
   kApproach,        // accepted, but the ram is not in a stroke (no contact yet, or between)
   kNoPrediction,    // accepted in a stroke, but the solver gave no valid prediction

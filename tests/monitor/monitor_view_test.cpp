@@ -138,12 +138,20 @@ TEST(MonitorView, StatusNamesItsStateAndCounts) {
   s.state = lcmt_twin_status::STALE;
   s.stroke = 4;
   s.rejected_out_of_range = 18;
+  s.received = 40;
+  s.accepted = 22;
+  s.dropped_out_of_range = 19;
+  s.missing_values = 3;
   state.OnStatus(s, 0.0);
   Cursor cursor;
   const json u = Sent(state, cursor, 0.0);
   EXPECT_EQ(u["status"]["state"], "STALE");
   EXPECT_EQ(u["status"]["stroke"], 4);
   EXPECT_EQ(u["status"]["rejected"]["out_of_range"], 18);
+  EXPECT_EQ(u["status"]["received"], 40);
+  EXPECT_EQ(u["status"]["dropped"]["out_of_range"], 19);
+  EXPECT_EQ(u["status"]["dropped"]["nan"], 0);
+  EXPECT_EQ(u["status"]["dropped"]["missing"], 3);
   EXPECT_EQ(StateName(99), std::string("UNKNOWN"));
 }
 

@@ -173,9 +173,13 @@ TEST(ReplayFaultyLog, EachFaultCountedUnderItsReason) {
   EXPECT_EQ(c.rejected_duplicate, 1);
   EXPECT_EQ(c.rejected_glitch, 1);
   // The open thermocouple: value dropped, ram used; at 4.10 s the ram is NaN, so the sample is
-  // rejected as nan before its temperature is judged: 19, not 20.
-  EXPECT_EQ(c.rejected_out_of_range, 19);
+  // rejected as nan before its temperature is judged: 19, not 20. Dropped values are not
+  // rejected samples: the counts add up to the log's 587 rows.
+  EXPECT_EQ(c.rejected_out_of_range, 0);
+  EXPECT_EQ(c.dropped_out_of_range, 19);
   EXPECT_EQ(c.missing_load, 3);
+  EXPECT_EQ(c.received, 587);
+  EXPECT_EQ(c.accepted + c.rejected(), c.received);
   EXPECT_GE(c.sequence_gaps, 1);  // the dropout
   std::map<std::string, int> statuses;
   for (const ReplayRow& r : run.rows)

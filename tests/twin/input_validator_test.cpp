@@ -41,15 +41,20 @@ void Feed(InputValidator& v, std::int64_t n) {
 // 4.10 s) and 3 loads; a +5 mm glitch at 3.07 s; the billet thermocouple open (1372 C) from 4.00
 // to 4.19 s, 20 rows of which the 4.10 s one is rejected anyway for its nan ram position; rows
 // 2.01 and 2.02 s swapped; the 2.10 s row duplicated; a dropout of 15 rows (3.59-3.73 s). Exact
-// counts.
+// counts: the 19 open-thermocouple readings are values dropped from accepted samples, not
+// rejected samples (before issue 17 they were counted as out-of-range rejections, so that the
+// status said 582 accepted and 24 rejected of 587).
 TEST(InputValidator, FaultyLogCountsEachInjectedFaultUnderItsReason) {
   InputValidator v(Config(), kT0, kT0);
   for (const M& m : test::ReadLog(test::kFaultyLog))
     v.Validate(m);
   const ValidatorCounts& c = v.counts();
+  EXPECT_EQ(c.received, 587);
   EXPECT_EQ(c.rejected_nan, 2);
   EXPECT_EQ(c.rejected_glitch, 1);
-  EXPECT_EQ(c.rejected_out_of_range, 19);  // billet temperatures dropped; the samples are used
+  EXPECT_EQ(c.rejected_out_of_range, 0);
+  EXPECT_EQ(c.dropped_out_of_range, 19);  // billet temperatures dropped; the samples are used
+  EXPECT_EQ(c.dropped_nan, 0);
   EXPECT_EQ(c.rejected_time_backwards, 1);
   EXPECT_EQ(c.rejected_duplicate, 1);
   EXPECT_EQ(c.sequence_gaps, 1);
@@ -57,6 +62,60 @@ TEST(InputValidator, FaultyLogCountsEachInjectedFaultUnderItsReason) {
   EXPECT_EQ(c.missing_load, 3);
   EXPECT_EQ(c.rejected_bad_fingerprint, 0);
   EXPECT_EQ(c.accepted, 587 - 2 - 1 - 1 - 1);
+  EXPECT_EQ(c.accepted + c.rejected(), c.received);
+}
+
+// A NaN load flagged valid and an out-of-range die temperature in accepted samples: each value
+// dropped and counted once, the samples accepted, and the counts still add up.
+TEST(InputValidator, DroppedValuesAreCountedApartFromRejectedSamples) {
+  InputValidator v(Config(), kT0, kT0);
+  Feed(v, 3);
+  M nan_load = Ramp(3);
+  nan_load.measured_load_N = std::numeric_limits<double>::quiet_NaN();
+  M hot_die = Ramp(4);
+  hot_die.top_die_temperature_K = 1645.15;  // an open type K thermocouple
+  EXPECT_EQ(v.Validate(nan_load).rejection, Rejection::kNone);
+  EXPECT_EQ(v.Validate(hot_die).rejection, Rejection::kNone);
+  M glitch = Ramp(5);
+  glitch.ram_position_m += 0.05;
+  EXPECT_EQ(v.Validate(glitch).rejection, Rejection::kGlitch);
+  const ValidatorCounts& c = v.counts();
+  EXPECT_EQ(c.dropped_nan, 1);
+  EXPECT_EQ(c.dropped_out_of_range, 1);
+  EXPECT_EQ(c.rejected_nan + c.rejected_out_of_range, 0);
+  EXPECT_EQ(c.accepted, 5);
+  EXPECT_EQ(c.received, 6);
+  EXPECT_EQ(c.accepted + c.rejected(), c.received);
+}
+
+// Any utime and sequence a source may send, without signed overflow (the sanitizer build would
+// stop on one): sequence numbers at both ends of int64, utimes beyond +-2^62 us rejected as out
+// of range, and a jump to just under 2^62 us taken as a fresh start from which time goes on.
+TEST(InputValidator, ExtremeTimesAndSequencesDoNotOverflow) {
+  InputValidator v(Config(), kT0, kT0);
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+  M a = Ramp(0);
+  a.sequence = kMax;
+  EXPECT_EQ(v.Validate(a).rejection, Rejection::kNone);
+  M b = Ramp(1);
+  b.sequence = kMin;
+  EXPECT_EQ(v.Validate(b).rejection, Rejection::kNone);
+  M far = Ramp(2);
+  far.utime = kMax;
+  EXPECT_EQ(v.Validate(far).rejection, Rejection::kOutOfRange);
+  far.utime = kMin;
+  EXPECT_EQ(v.Validate(far).rejection, Rejection::kOutOfRange);
+  M late = Ramp(2);
+  late.utime = (std::int64_t{1} << 62) - 10'000;
+  const Verdict jump = v.Validate(late);
+  EXPECT_EQ(jump.rejection, Rejection::kNone);
+  EXPECT_TRUE(jump.stale_entered);
+  M next = Ramp(3);
+  next.utime = late.utime + 10'000;
+  EXPECT_EQ(v.Validate(next).rejection, Rejection::kNone);
+  EXPECT_EQ(v.counts().rejected_out_of_range, 2);
+  EXPECT_EQ(v.counts().accepted + v.counts().rejected(), v.counts().received);
 }
 
 TEST(InputValidator, NominalLogIsAcceptedWhole) {
@@ -107,7 +166,8 @@ TEST(InputValidator, ImpossibleTemperatureIsDroppedAndTheLastValidOneKept) {
   EXPECT_EQ(v.sample().billet_temperature_K, 700.0);
   EXPECT_EQ(v.Validate(negative).rejection, Rejection::kNone);
   EXPECT_EQ(v.sample().top_die_temperature_K, 673.15);
-  EXPECT_EQ(v.counts().rejected_out_of_range, 2);
+  EXPECT_EQ(v.counts().dropped_out_of_range, 2);
+  EXPECT_EQ(v.counts().rejected_out_of_range, 0);
   EXPECT_EQ(v.counts().accepted, 3);
 }
 
@@ -129,7 +189,8 @@ TEST(InputValidator, LoadBeyondTheLimitIsDropped) {
   m.measured_load_N = -2e7;
   EXPECT_EQ(v.Validate(m).rejection, Rejection::kNone);
   EXPECT_TRUE(std::isnan(v.sample().load_N));
-  EXPECT_EQ(v.counts().rejected_out_of_range, 1);
+  EXPECT_EQ(v.counts().dropped_out_of_range, 1);
+  EXPECT_EQ(v.counts().rejected_out_of_range, 0);
 }
 
 TEST(InputValidator, TimestampGoingBackwardsIsDropped) {

@@ -228,6 +228,26 @@ TEST(TwinCore, StatusOnEveryChangeAndOncePerSecondFieldsAtTheirRate) {
   EXPECT_EQ(fields, 61);  // 0, 0.1, ..., 6.0 s
 }
 
+// The status's counts add up (issue 17): over the faulty log and one undecodable message,
+// received = accepted + the six rejected counts, and the values dropped from accepted samples
+// (the open thermocouple) and those flagged missing (three loads) have fields of their own.
+TEST(TwinCore, StatusCountsAddUpWithDroppedValuesApart) {
+  const auto core = MakeCore();
+  for (const M& m : test::ReadLog(test::kFaultyLog))
+    core->Process(m);
+  core->ProcessUndecodable(12, "FORGE_PRESS_MEASUREMENT");
+  const S& s = core->status();
+  EXPECT_EQ(s.received, 588);
+  EXPECT_EQ(s.accepted, 582);
+  EXPECT_EQ(s.accepted + s.rejected_nan + s.rejected_out_of_range + s.rejected_time_backwards +
+                s.rejected_duplicate + s.rejected_glitch + s.rejected_bad_fingerprint,
+            s.received);
+  EXPECT_EQ(s.rejected_out_of_range, 0);
+  EXPECT_EQ(s.dropped_out_of_range, 19);
+  EXPECT_EQ(s.dropped_nan, 0);
+  EXPECT_EQ(s.missing_values, 3);
+}
+
 TEST(TwinCore, StopPublishesAStoppedStatusWithTheReason) {
   const auto core = MakeCore();
   core->Stop("SIGTERM");
