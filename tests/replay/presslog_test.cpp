@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -477,6 +479,40 @@ TEST(PressLogReader, FileThatIsNotAnLcmLogIsAnError) {
     EXPECT_THAT(std::string(e.what()),
                 AllOf(HasSubstr(kNominal.filename().string()), HasSubstr("not an LCM log")));
   }
+}
+
+// A log damaged in the middle (cut off, a length field overwritten, bytes between events) is an
+// error naming the byte offset, not a log that ends early without a word (LCM's own reader takes
+// a damaged event for the end of the log; the fuzzer also found it allocating what a damaged
+// header claims, up to 2 GiB).
+TEST(PressLogReader, DamagedLogIsAnErrorNamingTheOffset) {
+  const std::filesystem::path log = ScratchFile(".lcmlog");
+  const std::vector<PressSample> samples = {{0.0, -1e-3, 0, 673.15, 673.15, 673.15, kValidAll},
+                                            {0.01, -0.9e-3, 0, 673.15, 673.15, 673.15, kValidAll}};
+  WritePressLog(log, samples);
+  std::string bytes;
+  {
+    std::ifstream in(log, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::size_t event_bytes = bytes.size() / 2;
+  auto expect_damaged = [&](const std::string& content, const std::string& what) {
+    std::ofstream(log, std::ios::binary | std::ios::trunc) << content;
+    try {
+      ReadPressLog(log);
+      FAIL() << "no exception for " << what;
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(std::string(e.what()),
+                  AllOf(HasSubstr(log.filename().string()), HasSubstr("damaged LCM log at byte"),
+                        HasSubstr(what)));
+    }
+  };
+  expect_damaged(bytes.substr(0, bytes.size() - 5), "claims");
+  std::string huge = bytes;
+  huge[event_bytes + 24] = '\x7f';  // the second event's data length
+  expect_damaged(huge, "claims");
+  expect_damaged(bytes.substr(0, event_bytes) + "junk" + bytes.substr(event_bytes),
+                 "expected the sync word");
 }
 
 TEST(PressLogWriter, ChannelLongerThanLcmAllowsIsAnError) {
