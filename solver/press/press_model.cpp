@@ -183,61 +183,66 @@ void PressModel<S, Dim, Solver>::SetUpHeat() {
 }
 
 template <typename S, int Dim, typename Solver>
-void PressModel<S, Dim, Solver>::SetUpHeatOnReferenceModel() requires(kTotalLagrangian) {
-  if (config_.billet.hexagonal_spacing > S(0)) {
-    // FindSurfaceFaces reads the faces of a cubic lattice's cells.
-    throw std::invalid_argument(
-        "press: heat (the [thermal] table) needs the cubic lattice; billet.lattice = "
-        "\"hexagonal\" has no cell faces for the die contact and the air");
-  }
-  constexpr int z = Dim - 1;
-  heat_ = std::make_unique<HeatConduction<S, Dim>>(solver_.model(), config_.thermal.material,
-                                                   config_.thermal.config);
-  const auto faces =
-      FindSurfaceFaces(solver_.model(), Dim == 2 ? SurfaceShape::kBox : SurfaceShape::kCylinder);
-  const std::size_t n = particles_.size();
-  die_face_.assign(n, 0);
-  heat_accumulated_.assign(n, S(0));
-  heat_source_.assign(n, S(0));
-  using Faces = SurfaceFaces<S, Dim>;
-  for (std::size_t i = 0; i < n; ++i) {
-    S free_area = S(0);
-    Vec<S, Dim> free_normal = Vec<S, Dim>::Zero();
-    for (int a = 0; a < Dim; ++a) {
-      for (bool positive : {true, false}) {
-        const S area = faces.area[i][static_cast<std::size_t>(Faces::Face(a, positive))];
-        free_area += area;
-        free_normal[a] += (positive ? area : -area);
-      }
+void PressModel<S, Dim, Solver>::SetUpHeatOnReferenceModel() requires(
+    kIsTotalLagrangian<S, Dim, Solver>) {
+  // Also constrained by `requires` above; the test is repeated here because clang 14 still
+  // instantiates the body for the updated-Lagrangian model in its explicit instantiation.
+  if constexpr (kTotalLagrangian) {
+    if (config_.billet.hexagonal_spacing > S(0)) {
+      // FindSurfaceFaces reads the faces of a cubic lattice's cells.
+      throw std::invalid_argument(
+          "press: heat (the [thermal] table) needs the cubic lattice; billet.lattice = "
+          "\"hexagonal\" has no cell faces for the die contact and the air");
     }
-    heat_->convection_area()[i] = free_area;
-    if (free_area > S(0)) heat_->convection_normal()[i] = free_normal.normalized();
-    const S top = faces.plane_area[i][static_cast<std::size_t>(Faces::Face(z, true))];
-    const S bottom = faces.plane_area[i][static_cast<std::size_t>(Faces::Face(z, false))];
-    if (top > S(0) || bottom > S(0)) {
-      die_face_[i] = top > S(0) ? 1 : -1;
-      heat_->contact_area()[i] = top + bottom;
-      Vec<S, Dim> normal = Vec<S, Dim>::Zero();
-      normal[z] = top > S(0) ? S(1) : S(-1);
-      heat_->contact_normal()[i] = normal;
-    }
-  }
-  if (config_.dies.contact != DieContact::kSymmetryPlane) {
-    // Without die planes the lattice sees the die faces as free: take the top and bottom layers.
+    constexpr int z = Dim - 1;
+    heat_ = std::make_unique<HeatConduction<S, Dim>>(solver_.model(), config_.thermal.material,
+                                                     config_.thermal.config);
+    const auto faces =
+        FindSurfaceFaces(solver_.model(), Dim == 2 ? SurfaceShape::kBox : SurfaceShape::kCylinder);
+    const std::size_t n = particles_.size();
+    die_face_.assign(n, 0);
+    heat_accumulated_.assign(n, S(0));
+    heat_source_.assign(n, S(0));
+    using Faces = SurfaceFaces<S, Dim>;
     for (std::size_t i = 0; i < n; ++i) {
-      const S zi = particles_.position[i][z], dx = particles_.spacing;
-      const S face = Dim == 2 ? S(2) * Pi<S>() * particles_.position[i][0] * dx : dx * dx;
-      if (zi < dx || zi > config_.billet.DieGap() - dx) {
-        die_face_[i] = zi < dx ? -1 : 1;
-        heat_->contact_area()[i] = face;
+      S free_area = S(0);
+      Vec<S, Dim> free_normal = Vec<S, Dim>::Zero();
+      for (int a = 0; a < Dim; ++a) {
+        for (bool positive : {true, false}) {
+          const S area = faces.area[i][static_cast<std::size_t>(Faces::Face(a, positive))];
+          free_area += area;
+          free_normal[a] += (positive ? area : -area);
+        }
+      }
+      heat_->convection_area()[i] = free_area;
+      if (free_area > S(0)) heat_->convection_normal()[i] = free_normal.normalized();
+      const S top = faces.plane_area[i][static_cast<std::size_t>(Faces::Face(z, true))];
+      const S bottom = faces.plane_area[i][static_cast<std::size_t>(Faces::Face(z, false))];
+      if (top > S(0) || bottom > S(0)) {
+        die_face_[i] = top > S(0) ? 1 : -1;
+        heat_->contact_area()[i] = top + bottom;
         Vec<S, Dim> normal = Vec<S, Dim>::Zero();
-        normal[z] = zi < dx ? S(-1) : S(1);
+        normal[z] = top > S(0) ? S(1) : S(-1);
         heat_->contact_normal()[i] = normal;
-        heat_->convection_area()[i] = std::max(S(0), heat_->convection_area()[i] - face);
       }
     }
+    if (config_.dies.contact != DieContact::kSymmetryPlane) {
+      // Without die planes the lattice sees the die faces as free: take the top and bottom layers.
+      for (std::size_t i = 0; i < n; ++i) {
+        const S zi = particles_.position[i][z], dx = particles_.spacing;
+        const S face = Dim == 2 ? S(2) * Pi<S>() * particles_.position[i][0] * dx : dx * dx;
+        if (zi < dx || zi > config_.billet.DieGap() - dx) {
+          die_face_[i] = zi < dx ? -1 : 1;
+          heat_->contact_area()[i] = face;
+          Vec<S, Dim> normal = Vec<S, Dim>::Zero();
+          normal[z] = zi < dx ? S(-1) : S(1);
+          heat_->contact_normal()[i] = normal;
+          heat_->convection_area()[i] = std::max(S(0), heat_->convection_area()[i] - face);
+        }
+      }
+    }
+    SetDieTemperatures(config_.thermal.top_die_temperature, config_.thermal.bottom_die_temperature);
   }
-  SetDieTemperatures(config_.thermal.top_die_temperature, config_.thermal.bottom_die_temperature);
 }
 
 template <typename S, int Dim, typename Solver>
@@ -286,19 +291,24 @@ void PressModel<S, Dim, Solver>::AddContactForces(const State<S, Dim>& state,
 
 template <typename S, int Dim, typename Solver>
 void PressModel<S, Dim, Solver>::AddFrictionOnSymmetryPlanes(
-    const State<S, Dim>& state, std::vector<Vec<S, Dim>>& forces) requires(kTotalLagrangian) {
-  auto images = [this](std::size_t i, S& n_top, S& n_bottom) {
-    n_top = solver_.TopPlaneForce(i);
-    n_bottom = solver_.BottomPlaneForce(i);
-  };
-  const S layer = particles_.spacing * top_plane_ / config_.billet.DieGap();
-  loads_ = dies_.AddFrictionOnPlanes(top_plane_, layer, step_dt_, state.x, state.v, images, forces);
-  if (released_) {
-    // Let go of, the mass-scaled billet would ring in its first mode with the elastic energy
-    // of the forming load (kilonewtons on the bottom die for seconds): a quasi-static model
-    // damps it instead, mass-proportionally at about half the critical damping of that mode.
-    for (std::size_t i = 0; i < forces.size(); ++i) {
-      forces[i] -= (release_damping_ * solver_.mass(i)) * state.v[i];
+    const State<S, Dim>& state,
+    std::vector<Vec<S, Dim>>& forces) requires(kIsTotalLagrangian<S, Dim, Solver>) {
+  // (The test again: see SetUpHeatOnReferenceModel.)
+  if constexpr (kTotalLagrangian) {
+    auto images = [this](std::size_t i, S& n_top, S& n_bottom) {
+      n_top = solver_.TopPlaneForce(i);
+      n_bottom = solver_.BottomPlaneForce(i);
+    };
+    const S layer = particles_.spacing * top_plane_ / config_.billet.DieGap();
+    loads_ =
+        dies_.AddFrictionOnPlanes(top_plane_, layer, step_dt_, state.x, state.v, images, forces);
+    if (released_) {
+      // Let go of, the mass-scaled billet would ring in its first mode with the elastic energy
+      // of the forming load (kilonewtons on the bottom die for seconds): a quasi-static model
+      // damps it instead, mass-proportionally at about half the critical damping of that mode.
+      for (std::size_t i = 0; i < forces.size(); ++i) {
+        forces[i] -= (release_damping_ * solver_.mass(i)) * state.v[i];
+      }
     }
   }
 }
@@ -345,26 +355,31 @@ StepReport PressModel<S, Dim, Solver>::AdvanceTo(S t_end, S stroke_end) {
 }
 
 template <typename S, int Dim, typename Solver>
-StepReport PressModel<S, Dim, Solver>::Dwell(S duration,
-                                             int heat_steps) requires(kTotalLagrangian) {
-  if (!(duration > S(0))) return {};
-  solver_.mutable_state().time += duration;
-  if (implicit_) {
-    // Shift the implicit timeline past the dwell: the next increment then divides its travel by
-    // the time the die moved, not by the dwell, and the next thermal interval (the plastic heat
-    // pending since the last one) keeps its own length.
-    solved_time_ += duration;
-    thermal_time_ += duration;
+StepReport PressModel<S, Dim, Solver>::Dwell(S duration, int heat_steps) requires(
+    kIsTotalLagrangian<S, Dim, Solver>) {
+  // (The test again: see SetUpHeatOnReferenceModel.)
+  if constexpr (kTotalLagrangian) {
+    if (!(duration > S(0))) return {};
+    solver_.mutable_state().time += duration;
+    if (implicit_) {
+      // Shift the implicit timeline past the dwell: the next increment then divides its travel by
+      // the time the die moved, not by the dwell, and the next thermal interval (the plastic heat
+      // pending since the last one) keeps its own length.
+      solved_time_ += duration;
+      thermal_time_ += duration;
+    }
+    if (!heat_) return {};
+    const int steps = std::max(1, heat_steps);
+    std::fill(heat_source_.begin(), heat_source_.end(), S(0));  // no plastic work while held
+    for (int k = 0; k < steps; ++k) {
+      thermal_report_ = heat_->Advance(duration / S(steps), solver_.state().F, heat_source_,
+                                       solver_.temperature());
+      if (thermal_report_.status != ThermalStatus::kOk) return {StepStatus::kThermalFailure, -1};
+    }
+    return {};
+  } else {
+    return {};
   }
-  if (!heat_) return {};
-  const int steps = std::max(1, heat_steps);
-  std::fill(heat_source_.begin(), heat_source_.end(), S(0));  // no plastic work while held
-  for (int k = 0; k < steps; ++k) {
-    thermal_report_ =
-        heat_->Advance(duration / S(steps), solver_.state().F, heat_source_, solver_.temperature());
-    if (thermal_report_.status != ThermalStatus::kOk) return {StepStatus::kThermalFailure, -1};
-  }
-  return {};
 }
 
 template <typename S, int Dim, typename Solver>
@@ -404,39 +419,45 @@ StepReport PressModel<S, Dim, Solver>::FinishThermalInterval(S interval, StepRep
 // solved increment over the whole time since the previous one). That lets a twin fed every 10 ms
 // solve every few samples instead of every one.
 template <typename S, int Dim, typename Solver>
-StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end,
-                                                         S stroke_end) requires(kTotalLagrangian) {
-  auto& state = solver_.mutable_state();
-  const S t0 = state.time;
-  die_velocity_ = (stroke_end - stroke_) / (t_end - t0);
-  const S ahead = stroke_end - solved_stroke_;
-  if (solved_increments_ >= 2 && !released_ && ahead >= S(0) &&
-      ahead < config_.implicit.solve_travel_over_gap * config_.billet.DieGap()) {
-    const S span = solved_stroke_ - previous_stroke_;
-    stroke_ = stroke_end;
-    loads_.top = solved_load_top_ + (solved_load_top_ - previous_load_top_) * ahead / span;
-    loads_.bottom =
-        solved_load_bottom_ + (solved_load_bottom_ - previous_load_bottom_) * ahead / span;
-    state.time = t_end;
-    return {};  // the heat follows with the next solved increment
-  }
-  state.time = solved_time_;  // the increments start where the last one ended
-  const S stroke0 = solved_stroke_, time0 = solved_time_;
-  const auto count = std::max<std::int64_t>(
-      1, static_cast<std::int64_t>(std::ceil(std::abs(stroke_end - stroke0) / increment_ - 1e-9)));
-  StepReport report;
-  for (std::int64_t k = 1; k <= count; ++k) {
-    const S t = time0 + (t_end - time0) * S(k) / S(count);
-    report = IncrementTo(t, stroke0 + (stroke_end - stroke0) * S(k) / S(count));
-    if (report.status != StepStatus::kOk) {
+StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end, S stroke_end) requires(
+    kIsTotalLagrangian<S, Dim, Solver>) {
+  // (The test again: see SetUpHeatOnReferenceModel.)
+  if constexpr (kTotalLagrangian) {
+    auto& state = solver_.mutable_state();
+    const S t0 = state.time;
+    die_velocity_ = (stroke_end - stroke_) / (t_end - t0);
+    const S ahead = stroke_end - solved_stroke_;
+    if (solved_increments_ >= 2 && !released_ && ahead >= S(0) &&
+        ahead < config_.implicit.solve_travel_over_gap * config_.billet.DieGap()) {
+      const S span = solved_stroke_ - previous_stroke_;
+      stroke_ = stroke_end;
+      loads_.top = solved_load_top_ + (solved_load_top_ - previous_load_top_) * ahead / span;
+      loads_.bottom =
+          solved_load_bottom_ + (solved_load_bottom_ - previous_load_bottom_) * ahead / span;
       state.time = t_end;
-      return report;
+      return {};  // the heat follows with the next solved increment
     }
+    state.time = solved_time_;  // the increments start where the last one ended
+    const S stroke0 = solved_stroke_, time0 = solved_time_;
+    const auto count = std::max<std::int64_t>(
+        1,
+        static_cast<std::int64_t>(std::ceil(std::abs(stroke_end - stroke0) / increment_ - 1e-9)));
+    StepReport report;
+    for (std::int64_t k = 1; k <= count; ++k) {
+      const S t = time0 + (t_end - time0) * S(k) / S(count);
+      report = IncrementTo(t, stroke0 + (stroke_end - stroke0) * S(k) / S(count));
+      if (report.status != StepStatus::kOk) {
+        state.time = t_end;
+        return report;
+      }
+    }
+    // One thermal step over everything since the last one (extrapolated intervals included).
+    report = FinishThermalInterval(t_end - thermal_time_, report);
+    thermal_time_ = t_end;
+    return report;
+  } else {
+    return {};
   }
-  // One thermal step over everything since the last one (extrapolated intervals included).
-  report = FinishThermalInterval(t_end - thermal_time_, report);
-  thermal_time_ = t_end;
-  return report;
 }
 
 template <typename S, int Dim, typename Solver>

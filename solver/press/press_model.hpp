@@ -131,6 +131,11 @@ struct PressOutputs {
   S true_stress = S(0);          // load / (A0 H0 / H) [Pa], uniform-deformation convention
 };
 
+// True for the total-Lagrangian press model. At namespace scope so that the constrained members'
+// out-of-line definitions can name it: clang 14 does not find the class's own constant there.
+template <typename S, int Dim, typename Solver>
+inline constexpr bool kIsTotalLagrangian = std::is_same_v<Solver, TlsphSolver<S, Dim>>;
+
 template <typename S, int Dim, typename Solver = TlsphSolver<S, Dim>>
 class PressModel {
  public:
@@ -165,7 +170,7 @@ class PressModel {
   // limit). So the cost is a few thermal steps whatever the duration; a mechanical advance over
   // the same time would take duration / time_step() steps. With implicit integration the next
   // increment's rates exclude the dwell. Allocation-free.
-  StepReport Dwell(S duration, int heat_steps) requires(kTotalLagrangian);
+  StepReport Dwell(S duration, int heat_steps) requires(kIsTotalLagrangian<S, Dim, Solver>);
   // Die temperatures [K] for the contact conductance (the twin feeds measured ones).
   void SetDieTemperatures(S top, S bottom);
   // Implicit integration: the last increment's report and the run's totals (increments,
@@ -196,10 +201,11 @@ class PressModel {
   void AddContactForces(const State<S, Dim>& state, std::vector<Vec<S, Dim>>& forces);
   // Members that need the total-Lagrangian reference model (symmetry-plane images, heat on the
   // reference configuration): constrained, so the updated-Lagrangian instantiation omits them.
-  void AddFrictionOnSymmetryPlanes(const State<S, Dim>& state,
-                                   std::vector<Vec<S, Dim>>& forces) requires(kTotalLagrangian);
+  void AddFrictionOnSymmetryPlanes(
+      const State<S, Dim>& state,
+      std::vector<Vec<S, Dim>>& forces) requires(kIsTotalLagrangian<S, Dim, Solver>);
   S ReleasedTopPlane(S die) const;
-  StepReport AdvanceImplicitly(S t_end, S stroke_end) requires(kTotalLagrangian);
+  StepReport AdvanceImplicitly(S t_end, S stroke_end) requires(kIsTotalLagrangian<S, Dim, Solver>);
   // One increment to (t, stroke) with cut-backs: on failure the rest is done in halves.
   StepReport IncrementTo(S t, S stroke);
   void AccumulateHeat(S dt);
@@ -246,7 +252,7 @@ class PressModel {
   std::vector<S> heat_source_;  // mean source over the interval [W/m^3]
   ThermalReport thermal_report_;
   void SetUpHeat();
-  void SetUpHeatOnReferenceModel() requires(kTotalLagrangian);
+  void SetUpHeatOnReferenceModel() requires(kIsTotalLagrangian<S, Dim, Solver>);
   void StartInHomogeneousFlow();
 };
 
