@@ -12,6 +12,7 @@ endif()
 
 option(FORGETWIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FORGETWIN_BENCHMARKS "Build the Google Benchmark programs (and their bench-smoke tests)" ON)
+option(FORGETWIN_FUZZ "Build the libFuzzer targets (clang only; preset fuzz, tests/fuzz/)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(ForgeTwinFlags)

@@ -12,6 +12,8 @@ packages=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   # formatting check
   clang-format
+  # fuzzing (preset fuzz, tests/fuzz): clang with libFuzzer and the sanitizer runtimes
+  clang libclang-rt-14-dev
   # live LCM test in a private network namespace
   iproute2 util-linux
   # forge-monitor: HTTP server, the page's chart library, and the browser test (headless

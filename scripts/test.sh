@@ -6,6 +6,9 @@
 #      `integration` tests. Not `verification`: those are long numerical runs (the oscillating
 #      plate alone takes over 10 minutes under the sanitizers) of the code the unit tests cover;
 #      not `bench-smoke` (a benchmark under a sanitizer measures the sanitizer), not `long`.
+#   3. the `fuzz` preset (build-fuzz/, clang with libFuzzer, ASan + UBSan; only the fuzz
+#      programs of tests/fuzz): the `fuzz-smoke` tests, each target fuzzed for 30 s from its
+#      committed seed corpus (the committed inputs themselves also run in 1 and 2, label unit).
 # A configure or build failure stops at once; a test failure lets the other build's tests run, and
 # the script then exits non-zero. Each phase prints how long it took.
 set -euo pipefail
@@ -54,6 +57,20 @@ run_tests() {
   if [ "${status}" -ne 0 ]; then failed_phases+=("${preset}-test"); fi
 }
 
+# run_fuzz_smoke: the fuzz preset's tests (its test preset selects the label fuzz-smoke).
+run_fuzz_smoke() {
+  local log status=0
+  log=$(mktemp)
+  run_phase fuzz-smoke ctest_fuzz_to_log "${log}" || status=$?
+  summaries+=("fuzz: $(grep -E 'tests passed' "${log}" || echo 'no CTest summary (ctest failed to run)')")
+  rm -f "${log}"
+  if [ "${status}" -ne 0 ]; then failed_phases+=(fuzz-smoke); fi
+}
+
+ctest_fuzz_to_log() {
+  ctest --preset fuzz -j2 | tee "$1"
+}
+
 run_phase setup bash scripts/setup.sh || fail setup
 
 run_phase release-build configure_and_build release || fail release-build
@@ -63,6 +80,9 @@ run_phase format-check cmake --build --preset release --target format-check ||
 
 run_phase asan-build configure_and_build asan || fail asan-build
 run_tests asan '^(long|bench-smoke|verification)$'
+
+run_phase fuzz-build configure_and_build fuzz || fail fuzz-build
+run_fuzz_smoke
 
 echo "=== summary"
 printf '%s\n' "${summaries[@]}"

@@ -48,7 +48,7 @@ function(forgetwin_add_benchmark)
   set_tests_properties(${ARG_NAME}_smoke PROPERTIES LABELS bench-smoke TIMEOUT 300)
 endfunction()
 
-foreach(dir support solver msgs twin replay monitor bench)
+foreach(dir support solver msgs twin replay monitor bench fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
