@@ -328,8 +328,8 @@ TEST(PressModelHeat, CoupledStepWithCvodeMakesNoHeapAllocation) {
 
 // A dwell (the twin's rule for a long gap in the input): the mechanics hold bit for bit, the
 // clock moves on by the dwell, and the temperatures advance as the same 10 s held under 200 C
-// dies stepped mechanically (44,000 explicit steps, the die standing still) within 0.05 K of a
-// fall of tens of kelvin, in four thermal steps and without allocating.
+// dies stepped mechanically (22,223 explicit steps, the die standing still) within 0.05 K
+// (measured 0.002 K) of a 109 K fall, in four thermal steps and without allocating.
 TEST(PressModelHeat, DwellHoldsTheMechanicsAndAdvancesTheHeatInAFewThermalSteps) {
   auto config = HotAxialTest(4);
   config.thermal.config.contact_conductance = 3000;
@@ -354,8 +354,11 @@ TEST(PressModelHeat, DwellHoldsTheMechanicsAndAdvancesTheHeatInAFewThermalSteps)
   EXPECT_EQ(dwell.solver().state().steps, steps);
   EXPECT_EQ(dwell.solver().state().time, t0 + 10.0);
   const double after = dwell.Outputs().mean_temperature;
-  std::printf("dwell 10 s: mean %.3f -> %.3f K (stepped %.3f K), %ld CVODE steps in the last\n",
-              before, after, stepped.Outputs().mean_temperature, dwell.thermal_report().steps);
+  std::printf(
+      "dwell 10 s: mean %.3f -> %.3f K (stepped %.3f K in %lld steps), %ld CVODE steps in the "
+      "last\n",
+      before, after, stepped.Outputs().mean_temperature,
+      static_cast<long long>(stepped.solver().state().steps - steps), dwell.thermal_report().steps);
   EXPECT_LT(after, before - 20.0);
   EXPECT_NEAR(after, stepped.Outputs().mean_temperature, 0.05);
   EXPECT_EQ(dwell.thermal_report().path, ThermalPath::kCvode);
