@@ -48,6 +48,21 @@ def lcm_events(path):
     return events
 
 
+def write_gaps(payloads):
+    """The stroke start followed by its clock jumping 100 s (a dwell) and a day (the stroke
+    abandoned) ahead, ten more samples at the ram speed: the twin's gap rules."""
+    records = [payloads[i:i + 66] for i in range(0, len(payloads), 66)]
+    fingerprint, layout = records[0][:8], '>qqdddddh'
+    last = list(struct.unpack(layout, records[-1][8:]))
+    for jump_us, name in ((100_000_000, 'dwell-100s'), (86_400_000_000, 'abandon-1day')):
+        after = []
+        for k in range(1, 11):
+            v = list(last)
+            v[0], v[1], v[2] = last[0] + jump_us + k * 10_000, last[1] + k, last[2] + k * 25.4e-6
+            after.append(fingerprint + struct.pack(layout, *v))
+        write('twin_measurement', name + '.bin', payloads + b''.join(after))
+
+
 def main(build):
     shutil.rmtree(CORPUS, ignore_errors=True)
     nominal, faulty = 'axial-7075-673K-2.54mm_s.csv', 'axial-7075-673K-2.54mm_s-faulty.csv'
@@ -78,6 +93,8 @@ def main(build):
             write('lcm_log', name + '.lcmlog', open(lcmlog, 'rb').read())
             payloads = b''.join(p for _, p in lcm_events(lcmlog))
             write('twin_measurement', name + '.bin', payloads)
+            if name == 'approach-contact':
+                write_gaps(payloads)
         out, csv = os.path.join(tmp, 'replay'), os.path.join(tmp, 'stroke-start.csv')
         open(csv, 'wb').write(csv_piece(nominal, 40, 80))  # contact at row 50
         subprocess.run([replay, '--case', os.path.join(ROOT, 'tests/twin/data/twin-673K.toml'),
