@@ -265,6 +265,19 @@ bool Estimator::Advance(double t_s, double die_position_m, double top_die_K, dou
   return true;
 }
 
+bool Estimator::Dwell(double duration_s, int heat_steps) {
+  if (!started_ || failed_) return !failed_;
+  for (std::size_t i = 0; i < members_.size(); ++i) {
+    const solver::StepReport r = members_[i]->Dwell(duration_s, heat_steps);
+    if (r.status != solver::StepStatus::kOk) {
+      failed_ = true;
+      failure_ = {.member = static_cast<int>(i), .status = r.status, .stroke_m = stroke_m_};
+      return false;
+    }
+  }
+  return true;
+}
+
 double Estimator::member_load_N(std::size_t i) const {
   return members_[i]->Outputs().load_top;
 }

@@ -142,6 +142,10 @@ class Estimator {
   // dies at the given temperatures [K]. Returns false when a member failed (no more updates this
   // stroke; failure() says which and why). Allocation-free.
   bool Advance(double t_s, double die_position_m, double top_die_K, double bottom_die_K);
+  // A dwell of `duration_s` [s] (the twin's rule, twin_core.hpp): every member holds its
+  // mechanics and advances its heat in `heat_steps` steps (PressModel::Dwell). Returns false
+  // when a member failed. Allocation-free.
+  bool Dwell(double duration_s, int heat_steps);
   struct Failure {
     int member = -1;  // index (friction members first, then the cold and the hot one)
     solver::StepStatus status = solver::StepStatus::kOk;
