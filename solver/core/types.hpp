@@ -1,11 +1,15 @@
-// Scalar-generic small types shared by the solver. Everything is templated on the scalar S (float
-// or double; a fixed-point type later), so no raw `double` appears inside the kernels.
+// Scalar-generic small types shared by the solver. Everything is templated on the scalar S (float,
+// double, or the fixed-point Fixed of solver/scalar/fixed_point.hpp), so no raw `double` appears
+// inside the kernels, and the elementary functions are called unqualified after `using std::...`
+// so that Fixed's own (found by argument-dependent lookup) take over.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross()
 #include <Eigen/LU>        // determinant(), inverse() of the small fixed-size matrices
 #include <cstdint>
+
+#include "solver/scalar/fixed_point.hpp"
 
 namespace forgetwin::solver {
 
@@ -26,6 +30,28 @@ template <typename S, int Dim>
 using Mat = Eigen::Matrix<S, Dim, Dim>;
 template <typename S>
 using Mat3 = Eigen::Matrix<S, 3, 3>;
+
+// What a solver needs to know of its scalar beyond arithmetic: whether it is fixed point, and
+// then its sticky overflow status (float and double signal failure by NaN and Inf instead, which
+// the solvers check where they appear). SetQuantity names the phase that is running, so that an
+// overflow is reported with the quantity it hit; for float and double all of it compiles away.
+template <typename S>
+struct ScalarTraits {
+  static constexpr bool kFixedPoint = false;
+  static bool Overflowed() { return false; }
+  static const FixedPointStatus* Status() { return nullptr; }
+  static void Clear() {}
+  static void SetQuantity(const char*) {}
+};
+
+template <>
+struct ScalarTraits<Fixed> {
+  static constexpr bool kFixedPoint = true;
+  static bool Overflowed() { return FixedStatus().overflow; }
+  static const FixedPointStatus* Status() { return &FixedStatus(); }
+  static void Clear() { ClearFixedStatus(); }
+  static void SetQuantity(const char* quantity) { SetFixedQuantity(quantity); }
+};
 
 // pi in the scalar type, without going through a double literal at the use site.
 template <typename S>

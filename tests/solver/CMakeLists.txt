@@ -1,5 +1,8 @@
 # Solver unit tests. One block per test binary.
 
+# The fixed-point scalar: rounding, saturation, Eigen, elementary functions (issue 13).
+forgetwin_add_test(NAME test_fixed_point SOURCES scalar/fixed_point_test.cpp LIBS ft_solver LABELS unit)
+
 # Flow-stress laws (solver/materials/flow_stress.hpp): Johnson-Cook, Hensel-Spittel, Zener-Hollomon.
 forgetwin_add_test(NAME test_flow_stress SOURCES materials/flow_stress_test.cpp LIBS ft_solver LABELS unit)
 
