@@ -19,6 +19,8 @@ packages=(
   libcpp-httplib-dev libjs-chart.js chromium python3
   # independent finite-element reference (tests/solver/calculix)
   calculix-ccx
+  # the fixed-point solver's bit-identity tests: Clang and an aarch64 build run under qemu
+  clang g++-aarch64-linux-gnu qemu-user
 )
 
 missing=()

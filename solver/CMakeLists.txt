@@ -7,6 +7,7 @@
 #   contact/    flat rigid dies: symmetry planes, penalty, Coulomb friction
 #   heat/       conduction with CVODE, die contact and convection
 #   press/      the press model: billet, dies, heat and one of the integrators
+#   scalar/     the fixed-point scalar, its elementary functions and its unit boundary
 #   sim/        case files and the forge-sim program
 add_library(ft_solver STATIC
   core/reference_model.cpp
@@ -14,7 +15,8 @@ add_library(ft_solver STATIC
   explicit/ulsph.cpp
   implicit/quasi_static.cpp
   heat/thermal.cpp
-  press/press_model.cpp)
+  press/press_model.cpp
+  scalar/fixed_units.cpp)
 target_include_directories(ft_solver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ft_solver PUBLIC Eigen3::Eigen SUNDIALS::cvode forgetwin_strict)
 add_subdirectory(sim)

@@ -63,7 +63,7 @@ class CellList {
     if (!lo.allFinite() || !hi.allFinite()) return std::numeric_limits<S>::quiet_NaN();
     S cells = S(1);
     for (int a = 0; a < Dim; ++a)
-      cells *= std::floor((hi[a] - lo[a]) / cell_size) + S(1);
+      cells *= floor((hi[a] - lo[a]) / cell_size) + S(1);
     return cells;
   }
 
@@ -72,11 +72,11 @@ class CellList {
     cell_size_ = cell_size;
     Vec<S, Dim> hi;
     const S needed = CellsNeeded(x, cell_size, lo_, hi);
-    if (std::isnan(needed)) return CellListStatus::kNonFinite;
+    if (isnan(needed)) return CellListStatus::kNonFinite;
     if (needed > S(cell_capacity_)) return CellListStatus::kCapacityExceeded;
     cells_ = 1;
     for (int a = 0; a < Dim; ++a) {
-      dims_[a] = static_cast<int>(std::floor((hi[a] - lo_[a]) / cell_size_)) + 1;
+      dims_[a] = static_cast<int>(floor((hi[a] - lo_[a]) / cell_size_)) + 1;
       cells_ *= static_cast<std::size_t>(dims_[a]);
     }
     std::fill(begin_.begin(), begin_.begin() + static_cast<std::ptrdiff_t>(cells_ + 1), 0u);
@@ -118,7 +118,7 @@ class CellList {
   std::array<int, 3> CellOf(const Vec<S, Dim>& y) const {
     std::array<int, 3> c{0, 0, 0};
     for (int a = 0; a < Dim; ++a) {
-      const int t = static_cast<int>(std::floor((y[a] - lo_[a]) / cell_size_));
+      const int t = static_cast<int>(floor((y[a] - lo_[a]) / cell_size_));
       c[a] = t < 0 ? 0 : (t >= dims_[a] ? dims_[a] - 1 : t);
     }
     return c;

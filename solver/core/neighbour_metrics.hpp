@@ -121,10 +121,10 @@ NeighbourhoodMetrics<S> MeasureNeighbourhood(const std::vector<Vec<S, Dim>>& ref
       const std::uint32_t j = neighbours.j[q];
       const S initial2 = (reference[j] - reference[i]).squaredNorm();
       if (initial2 > bond2) continue;
-      const S stretch = std::sqrt((current[j] - current[i]).squaredNorm() / initial2);
+      const S stretch = sqrt((current[j] - current[i]).squaredNorm() / initial2);
       if (!(stretch <= out.max_bond_stretch)) out.max_bond_stretch = stretch;  // NaN sticks
     }
-    const S ratio = std::sqrt(now / then);
+    const S ratio = sqrt(now / then);
     if (ratio > out.max_nearest_ratio || !(ratio == ratio)) {
       out.max_nearest_ratio = ratio;
       out.worst_particle = static_cast<std::int32_t>(i);

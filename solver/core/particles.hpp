@@ -50,8 +50,8 @@ struct ReferenceParticles {
 template <typename S>
 int CellsAcross(S length, S dx, const char* what) {
   const S cells = length / dx;
-  const S rounded = std::round(cells);
-  if (!(dx > S(0)) || rounded < S(1) || std::abs(cells - rounded) > S(1e-4) * rounded) {
+  const S rounded = round(cells);
+  if (!(dx > S(0)) || rounded < S(1) || abs(cells - rounded) > S(1e-4) * rounded) {
     throw std::invalid_argument(
         std::string(what) + " = " + std::to_string(double(length)) +
         " m is not a whole number of lattice spacings dx = " + std::to_string(double(dx)) + " m");
@@ -138,7 +138,7 @@ ReferenceParticles<S, 3> MakeHexagonalCylinder3D(S radius, S height, S a, int la
   }
   ReferenceParticles<S, 3> p;
   p.geometry = Geometry::kThreeD;
-  const S row = a * std::sqrt(S(3)) / S(2);
+  const S row = a * sqrt(S(3)) / S(2);
   const S dz = height / S(layers);
   const int nj = static_cast<int>(radius / row) + 1, ni = static_cast<int>(radius / a) + 2;
   for (int k = 0; k < layers; ++k) {
@@ -153,7 +153,7 @@ ReferenceParticles<S, 3> MakeHexagonalCylinder3D(S radius, S height, S a, int la
   const S cell = Pi<S>() * radius * radius * height / S(p.size());
   for (std::size_t i = 0; i < p.size(); ++i)
     p.measure[i] = p.volume[i] = cell;
-  p.spacing = std::cbrt(cell);
+  p.spacing = cbrt(cell);
   return p;
 }
 

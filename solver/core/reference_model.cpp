@@ -23,7 +23,7 @@ class CellList {
     }
     std::size_t cells = 1;
     for (int a = 0; a < Dim; ++a) {
-      dims_[a] = static_cast<int>(std::floor((hi[a] - lo_[a]) / cell_size_)) + 1;
+      dims_[a] = static_cast<int>(floor((hi[a] - lo_[a]) / cell_size_)) + 1;
       cells *= static_cast<std::size_t>(dims_[a]);
     }
     begin_.assign(cells + 1, 0);
@@ -63,7 +63,7 @@ class CellList {
   std::array<int, 3> CellOf(const Vec<S, Dim>& y) const {
     std::array<int, 3> c{0, 0, 0};
     for (int a = 0; a < Dim; ++a) {
-      const S t = std::floor((y[a] - lo_[a]) / cell_size_);
+      const S t = floor((y[a] - lo_[a]) / cell_size_);
       // Clamp far-away images to one cell outside the box so that the caller sees "no cells".
       c[a] = static_cast<int>(std::clamp(t, S(-2), S(dims_[a] + 1)));
     }
@@ -118,17 +118,67 @@ bool ImageAllowed(int image, int mirror_mask, bool top_mirror, int dim) {
 // Robust inverse of the symmetric correction matrix M (Eq. 13): eigenvalues below 1e-6 of the
 // largest are raised to it, so a corner particle with a nearly rank-deficient neighbourhood gets
 // a bounded gradient instead of a blow-up. Returns the smallest eigenvalue ratio seen.
+//
+// Fixed point: Eigen's tridiagonal QR scales its convergence test by 1/epsilon (2^32, outside the
+// Q31.32 range), so there the eigen decomposition is the cyclic Jacobi iteration (Golub & Van
+// Loan, Matrix Computations, 4th ed., Algorithm 8.5.3), which needs only sqrt and division and
+// converges quadratically on these 2x2 and 3x3 matrices.
+template <typename S, int Dim>
+void SymmetricEigenByJacobi(Mat<S, Dim> a, Vec<S, Dim>& lambda, Mat<S, Dim>& vectors) {
+  vectors.setIdentity();
+  for (int sweep = 0; sweep < 12; ++sweep) {
+    bool rotated = false;
+    for (int p = 0; p < Dim; ++p) {
+      for (int q = p + 1; q < Dim; ++q) {
+        const S apq = a(p, q);
+        if (apq == S(0)) continue;
+        rotated = true;
+        // t = tan of the angle that zeroes a_pq: t^2 + 2 t theta - 1 = 0, theta = diff / (2 a_pq),
+        // the smaller root, written without dividing by a_pq (which may be one resolution step).
+        const S diff = a(q, q) - a(p, p);
+        const S root = sqrt(diff * diff + S(4) * apq * apq);
+        const S magnitude = S(2) * abs(apq) / (abs(diff) + root);
+        const S t = (diff < S(0)) == (apq < S(0)) ? magnitude : -magnitude;
+        const S c = S(1) / sqrt(t * t + S(1)), s = t * c;
+        for (int k = 0; k < Dim; ++k) {  // a = a J, vectors = vectors J
+          const S akp = a(k, p), akq = a(k, q);
+          a(k, p) = c * akp - s * akq;
+          a(k, q) = s * akp + c * akq;
+          const S vkp = vectors(k, p), vkq = vectors(k, q);
+          vectors(k, p) = c * vkp - s * vkq;
+          vectors(k, q) = s * vkp + c * vkq;
+        }
+        for (int k = 0; k < Dim; ++k) {  // a = J^T a
+          const S apk = a(p, k), aqk = a(q, k);
+          a(p, k) = c * apk - s * aqk;
+          a(q, k) = s * apk + c * aqk;
+        }
+        a(p, q) = a(q, p) = S(0);
+      }
+    }
+    if (!rotated) break;
+  }
+  lambda = a.diagonal();
+}
+
 template <typename S, int Dim>
 Mat<S, Dim> RobustInverse(const Mat<S, Dim>& m, S* ratio) {
-  Eigen::SelfAdjointEigenSolver<Mat<S, Dim>> eig(m);
-  Vec<S, Dim> lambda = eig.eigenvalues();
+  Vec<S, Dim> lambda;
+  Mat<S, Dim> vectors;
+  if constexpr (ScalarTraits<S>::kFixedPoint) {
+    SymmetricEigenByJacobi<S, Dim>(m, lambda, vectors);
+  } else {
+    Eigen::SelfAdjointEigenSolver<Mat<S, Dim>> eig(m);
+    lambda = eig.eigenvalues();
+    vectors = eig.eigenvectors();
+  }
   const S largest = lambda.cwiseAbs().maxCoeff();
   *ratio = lambda.minCoeff() / largest;
   if (*ratio >= S(1e-6)) return m.inverse();
   const S floor = S(1e-6) * largest;
   for (int a = 0; a < Dim; ++a)
     lambda[a] = std::max(lambda[a], floor);
-  return eig.eigenvectors() * lambda.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  return vectors * lambda.cwiseInverse().asDiagonal() * vectors.transpose();
 }
 
 }  // namespace
@@ -267,5 +317,9 @@ template ReferenceModel<double, 2> BuildReferenceModel(const ReferenceParticles<
                                                        const KernelConfig<double>&);
 template ReferenceModel<double, 3> BuildReferenceModel(const ReferenceParticles<double, 3>&,
                                                        const KernelConfig<double>&);
+template ReferenceModel<Fixed, 2> BuildReferenceModel(const ReferenceParticles<Fixed, 2>&,
+                                                      const KernelConfig<Fixed>&);
+template ReferenceModel<Fixed, 3> BuildReferenceModel(const ReferenceParticles<Fixed, 3>&,
+                                                      const KernelConfig<Fixed>&);
 
 }  // namespace forgetwin::solver

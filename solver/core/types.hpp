@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross()
 #include <Eigen/LU>        // determinant(), inverse() of the small fixed-size matrices
+#include <cmath>
 #include <cstdint>
 
 #include "solver/scalar/fixed_point.hpp"
@@ -30,6 +31,24 @@ template <typename S, int Dim>
 using Mat = Eigen::Matrix<S, Dim, Dim>;
 template <typename S>
 using Mat3 = Eigen::Matrix<S, 3, 3>;
+
+// The elementary functions, called unqualified in the templates: std's for float and double
+// (the very overloads std::sqrt(x) would pick, so their results do not change), Fixed's own
+// (declared in this namespace) for the fixed-point scalar.
+using std::abs;
+using std::asinh;
+using std::cbrt;
+using std::ceil;
+using std::exp;
+using std::expm1;
+using std::floor;
+using std::isfinite;
+using std::isnan;
+using std::log;
+using std::log1p;
+using std::pow;
+using std::round;
+using std::sqrt;
 
 // What a solver needs to know of its scalar beyond arithmetic: whether it is fixed point, and
 // then its sticky overflow status (float and double signal failure by NaN and Inf instead, which

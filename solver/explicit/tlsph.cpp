@@ -26,6 +26,8 @@ const char* ToString(StepStatus status) {
       return "cell capacity exceeded";
     case StepStatus::kIncrementFailed:
       return "implicit increment did not converge";
+    case StepStatus::kScalarOverflow:
+      return "fixed-point overflow";
   }
   return "unknown";
 }
@@ -33,7 +35,9 @@ const char* ToString(StepStatus status) {
 template <typename S, int Dim>
 TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
                                  const Material<S>& material, const SolverConfig<S>& config)
-    : model_(BuildReferenceModel(particles, config.kernel)),
+    // The fixed-point status is cleared first, so that what ThrowOnSetUpOverflow finds at the end
+    // is the set-up's own overflow (a no-op for float and double).
+    : model_((ScalarTraits<S>::Clear(), BuildReferenceModel(particles, config.kernel))),
       material_(material),
       config_(config),
       lame_(LameFromYoung(material.youngs_modulus, material.poisson_ratio)) {
@@ -51,7 +55,7 @@ TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
   }
   top_plane_ = particles.top_plane;
   density_scaled_ = material.density * config.mass_scaling;
-  wave_speed_ = std::sqrt(lame_.p_wave() / density_scaled_);
+  wave_speed_ = sqrt(lame_.p_wave() / density_scaled_);
   const std::size_t n = model_.size();
   mass_.resize(n);
   for (std::size_t i = 0; i < n; ++i)
@@ -73,6 +77,18 @@ TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
   P_old_.assign(n, Mat3<S>::Zero());
   SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
                   [](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); });
+  ThrowOnSetUpOverflow();
+}
+
+// Fixed point: a reference model, mass or initial stress that left the range is a case the
+// format cannot hold; say so at start-up instead of running on saturated values.
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::ThrowOnSetUpOverflow() const {
+  if (!ScalarTraits<S>::Overflowed()) return;
+  const FixedPointStatus* s = ScalarTraits<S>::Status();
+  throw std::invalid_argument(std::string("solver: fixed-point overflow in ") + s->operation +
+                              " while setting up the solver (mass, reference model or initial "
+                              "stress): the case leaves the range of the mm-ms-g Q31.32 format");
 }
 
 template <typename S, int Dim>
@@ -126,7 +142,7 @@ StepReport TlsphSolver<S, Dim>::UpdateStress(S dt) {
     const Mat3<S>& F = state_.F[i];
     const S J = F.determinant();
     if (!(J > config_.min_jacobian && J < config_.max_jacobian)) {
-      raise(std::isfinite(J) ? StepStatus::kJacobianOutOfRange : StepStatus::kNonFinite, i);
+      raise(isfinite(J) ? StepStatus::kJacobianOutOfRange : StepStatus::kNonFinite, i);
       continue;  // keep the last good stress; the caller stops on the status
     }
     P_old_[i] = state_.P[i];
@@ -235,7 +251,7 @@ void TlsphSolver<S, Dim>::ComputeInternalForces() {
             const S mu = h * vdotx / (r2 + S(0.01) * h * h);  // [m/s]
             const S pi = rho_c * (-config_.viscosity_linear * mu) +
                          density_scaled_ * config_.viscosity_quadratic * mu * mu;  // [Pa]
-            pair_force += pi * m.pair_viscosity_weight[p] / std::sqrt(r2);
+            pair_force += pi * m.pair_viscosity_weight[p] / sqrt(r2);
           }
         }
         f -= pair_force * xij;
@@ -280,11 +296,18 @@ void TlsphSolver<S, Dim>::ComputeForces() {
   }
 }
 
-// Eq. (28), split in two half kicks (velocity Verlet, equivalent to the leapfrog).
+// Eq. (28), split in two half kicks (velocity Verlet, equivalent to the leapfrog). In fixed
+// point dt/2 / m is a tiny number (0.2 ms / 6e6 g = 4e-8, a hundred-odd resolution steps), so
+// the impulse f dt/2 is formed first and divided by the mass, each rounded once.
 template <typename S, int Dim>
 void TlsphSolver<S, Dim>::Kick(S half_dt) {
-  for (std::size_t i = 0; i < size(); ++i)
-    state_.v[i] += (half_dt / mass_[i]) * state_.f[i];
+  if constexpr (ScalarTraits<S>::kFixedPoint) {
+    for (std::size_t i = 0; i < size(); ++i)
+      state_.v[i] += (half_dt * state_.f[i]) / mass_[i];
+  } else {
+    for (std::size_t i = 0; i < size(); ++i)
+      state_.v[i] += (half_dt / mass_[i]) * state_.f[i];
+  }
 }
 
 // Eq. (29).
@@ -343,5 +366,7 @@ template class TlsphSolver<float, 2>;
 template class TlsphSolver<float, 3>;
 template class TlsphSolver<double, 2>;
 template class TlsphSolver<double, 3>;
+template class TlsphSolver<Fixed, 2>;
+template class TlsphSolver<Fixed, 3>;
 
 }  // namespace forgetwin::solver

@@ -61,6 +61,7 @@ enum class StepStatus : std::uint8_t {
   kNeighbourCapacityExceeded,  // updated-Lagrangian: a particle has more neighbours than sized
   kCellCapacityExceeded,       // updated-Lagrangian: the body's bounding box needs more cells
   kIncrementFailed,  // implicit: an increment failed after every cut-back (see its report)
+  kScalarOverflow,   // fixed point: a value left the range and saturated (StepReport::what)
 };
 
 const char* ToString(StepStatus status);
@@ -68,7 +69,20 @@ const char* ToString(StepStatus status);
 struct StepReport {
   StepStatus status = StepStatus::kOk;
   std::int32_t particle = -1;  // first particle that raised the status, -1 if none
+  // kScalarOverflow: the operation and the quantity it hit (static strings), else null.
+  const char* operation = nullptr;
+  const char* quantity = nullptr;
 };
+
+// The report of a fixed-point overflow during a step, if the scalar raised one (never for float
+// and double). A step that overflowed reports it before anything else: its saturated values
+// are not results.
+template <typename S>
+StepReport ScalarOverflowReport(const StepReport& report) {
+  if (!ScalarTraits<S>::Overflowed()) return report;
+  const FixedPointStatus* s = ScalarTraits<S>::Status();
+  return {StepStatus::kScalarOverflow, report.particle, s->operation, s->quantity};
+}
 
 template <typename S, int Dim>
 struct VelocityConstraint {
@@ -166,6 +180,7 @@ class TlsphSolver {
   Vec<S, 3> AngularMomentum() const;
 
  private:
+  void ThrowOnSetUpOverflow() const;
   void ComputeDeformationGradient();
   StepReport UpdateStress(S dt);
   void ComputeHourglassErrors(std::size_t i, const Mat<S, Dim> Fi);
@@ -220,23 +235,35 @@ void TlsphSolver<S, Dim>::SetInitialState(Displacement&& u_of_X, Velocity&& v_of
 template <typename S, int Dim>
 template <typename External>
 StepReport TlsphSolver<S, Dim>::Step(S dt, External&& external) {
+  using Scalar = ScalarTraits<S>;  // fixed point: names each phase for its overflow status
+  Scalar::Clear();
+  Scalar::SetQuantity("velocity (first half kick)");
   Kick(S(0.5) * dt);
   ApplyConstraints();
+  Scalar::SetQuantity("position (drift)");
   Drift(dt);
+  Scalar::SetQuantity("deformation gradient");
   ComputeDeformationGradient();
+  Scalar::SetQuantity("stress (constitutive update)");
   const StepReport report = UpdateStress(dt);
+  Scalar::SetQuantity("internal force");
   ComputeForces();
+  Scalar::SetQuantity("external force (dies)");
   external(state_, state_.f);
+  Scalar::SetQuantity("velocity (second half kick)");
   Kick(S(0.5) * dt);
   ApplyConstraints();
+  Scalar::SetQuantity("time");
   state_.time += dt;
   ++state_.steps;
-  return report;
+  return ScalarOverflowReport<S>(report);
 }
 
 extern template class TlsphSolver<float, 2>;
 extern template class TlsphSolver<float, 3>;
 extern template class TlsphSolver<double, 2>;
 extern template class TlsphSolver<double, 3>;
+extern template class TlsphSolver<Fixed, 2>;
+extern template class TlsphSolver<Fixed, 3>;
 
 }  // namespace forgetwin::solver

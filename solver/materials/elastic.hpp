@@ -42,7 +42,7 @@ Mat3<S> ElasticFirstPiola(ElasticLaw law, const LameConstants<S>& c, const Mat3<
   if (law == ElasticLaw::kNeoHookean) {
     const S J = F.determinant();
     const Mat3<S> F_inv_T = F.inverse().transpose();
-    return c.mu * (F - F_inv_T) + c.lambda * std::log(J) * F_inv_T;
+    return c.mu * (F - F_inv_T) + c.lambda * log(J) * F_inv_T;
   }
   const Mat3<S> E = S(0.5) * (F.transpose() * F - Mat3<S>::Identity());
   const Mat3<S> second = c.lambda * E.trace() * Mat3<S>::Identity() + S(2) * c.mu * E;
@@ -53,7 +53,7 @@ Mat3<S> ElasticFirstPiola(ElasticLaw law, const LameConstants<S>& c, const Mat3<
 template <typename S>
 S ElasticEnergyDensity(ElasticLaw law, const LameConstants<S>& c, const Mat3<S>& F) {
   if (law == ElasticLaw::kNeoHookean) {
-    const S log_j = std::log(F.determinant());
+    const S log_j = log(F.determinant());
     return S(0.5) * c.mu * ((F.transpose() * F).trace() - S(3)) - c.mu * log_j +
            S(0.5) * c.lambda * log_j * log_j;
   }

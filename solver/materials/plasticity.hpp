@@ -58,7 +58,7 @@ template <typename S>
 PlasticMultiplier<S> SolveJ2Multiplier(const FlowLaw<S>& law, S s_norm, S mu, S yield0,
                                        const PlasticPoint<S>& point, S temperature, S dt,
                                        int max_iterations) {
-  const S root23 = std::sqrt(S(2) / S(3));
+  const S root23 = sqrt(S(2) / S(3));
   PlasticMultiplier<S> m;
   S lo = S(0), hi = s_norm / (S(2) * mu);
   // Warm start from the last step's plastic rate (steady flow converges in one or two
@@ -73,7 +73,15 @@ PlasticMultiplier<S> SolveJ2Multiplier(const FlowLaw<S>& law, S s_norm, S mu, S 
     const auto y = EvaluateWithSlopes(law, point.plastic_strain + deps, deps / dt, temperature);
     m.yield = y.stress;
     const S g = s_norm - S(2) * mu * dgamma - root23 * y.stress;
-    if (std::abs(g) <= ReturnMappingTolerance<S>() * s_norm) {
+    const S slope = -S(2) * mu - S(2) / S(3) * (y.d_stress_d_strain + y.d_stress_d_rate / dt);
+    bool converged = abs(g) <= ReturnMappingTolerance<S>() * s_norm;
+    if constexpr (ScalarTraits<S>::kFixedPoint) {
+      // dgamma is resolved to 2^-32 only, and one step of it moves g by |slope| 2^-32 (up to
+      // 1e-3 MPa with a strongly rate-sensitive law, more than the relative tolerance): the
+      // root is found when it lies within two resolution steps.
+      converged = converged || abs(g) <= S(2) * std::numeric_limits<S>::epsilon() * abs(slope);
+    }
+    if (converged) {
       m.converged = true;
       break;
     }
@@ -81,7 +89,6 @@ PlasticMultiplier<S> SolveJ2Multiplier(const FlowLaw<S>& law, S s_norm, S mu, S 
       lo = dgamma;
     else
       hi = dgamma;
-    const S slope = -S(2) * mu - S(2) / S(3) * (y.d_stress_d_strain + y.d_stress_d_rate / dt);
     S next = dgamma - g / slope;
     if (!(next > lo && next < hi)) next = S(0.5) * (lo + hi);  // keep inside the bracket
     dgamma = next;
@@ -152,7 +159,7 @@ template <typename S>
 RadialReturnResult<S> J2RadialReturn(S shear_modulus, const FlowLaw<S>& law, const Mat3<S>& s_trial,
                                      S temperature, S dt, PlasticPoint<S>& point,
                                      int max_iterations = 40) {
-  const S root23 = std::sqrt(S(2) / S(3));
+  const S root23 = sqrt(S(2) / S(3));
   const S s_norm = s_trial.norm();
   RadialReturnResult<S> result;
   result.deviator = s_trial;

@@ -61,7 +61,7 @@ SolverConfig<S> ScaledSolverConfig(const PressConfig<S>& c) {
   // No inertia in the implicit model, so nothing to scale.
   if (c.wave_speed_over_ram_speed > S(0) && c.integration == Integration::kExplicit) {
     const auto lame = LameFromYoung(c.material.youngs_modulus, c.material.poisson_ratio);
-    const S wave_speed = std::sqrt(lame.p_wave() / c.material.density);
+    const S wave_speed = sqrt(lame.p_wave() / c.material.density);
     const S target = c.wave_speed_over_ram_speed * c.max_ram_speed;
     solver.mass_scaling = std::max(S(1), (wave_speed / target) * (wave_speed / target));
   }
@@ -90,7 +90,9 @@ const PressConfig<S>& PressModel<S, Dim, Solver>::Validated(const PressConfig<S>
       throw std::invalid_argument("press: solver.formulation = \"updated-lagrangian\"" + with);
     }
     if (!std::is_same_v<S, double>) {
-      throw std::invalid_argument("press: a float scalar" + with + " (it runs in double)");
+      throw std::invalid_argument(std::string("press: a ") +
+                                  (ScalarTraits<S>::kFixedPoint ? "fixed-point" : "float") +
+                                  " scalar" + with + " (it runs in double)");
     }
     if (config.billet.model == BilletModel::kLateral3D) {
       throw std::invalid_argument("press: billet.model = \"lateral-3d\"" + with);
@@ -179,11 +181,17 @@ PressModel<S, Dim, Solver>::PressModel(const PressConfig<S>& config)
 // on the die planes (normal +-e_z on a symmetry-plane die) conduct to the dies.
 template <typename S, int Dim, typename Solver>
 void PressModel<S, Dim, Solver>::SetUpHeat() {
-  if constexpr (kTotalLagrangian) SetUpHeatOnReferenceModel();
+  if constexpr (!kHeat) {
+    throw std::invalid_argument(
+        "press: heat (the [thermal] table) is not supported with solver.scalar = \"fixed\" (the "
+        "conduction solver runs CVODE in double); the fixed-point model is isothermal");
+  } else if constexpr (kTotalLagrangian) {
+    SetUpHeatOnReferenceModel();
+  }
 }
 
 template <typename S, int Dim, typename Solver>
-void PressModel<S, Dim, Solver>::SetUpHeatOnReferenceModel() requires(kTotalLagrangian) {
+void PressModel<S, Dim, Solver>::SetUpHeatOnReferenceModel() requires(kTotalLagrangian&& kHeat) {
   if (config_.billet.hexagonal_spacing > S(0)) {
     // FindSurfaceFaces reads the faces of a cubic lattice's cells.
     throw std::invalid_argument(
@@ -242,16 +250,23 @@ void PressModel<S, Dim, Solver>::SetUpHeatOnReferenceModel() requires(kTotalLagr
 
 template <typename S, int Dim, typename Solver>
 void PressModel<S, Dim, Solver>::SetDieTemperatures(S top, S bottom) {
-  if (!heat_) return;
-  for (std::size_t i = 0; i < die_face_.size(); ++i) {
-    heat_->contact_temperature()[i] = die_face_[i] > 0 ? top : bottom;
+  if constexpr (kHeat) {
+    if (!heat_) return;
+    for (std::size_t i = 0; i < die_face_.size(); ++i) {
+      heat_->contact_temperature()[i] = die_face_[i] > 0 ? top : bottom;
+    }
+  } else {
+    (void)top;
+    (void)bottom;
   }
 }
 
 template <typename S, int Dim, typename Solver>
 void PressModel<S, Dim, Solver>::Reset(S billet_temperature) {
   std::fill(heat_accumulated_.begin(), heat_accumulated_.end(), S(0));
-  if (heat_) heat_->Reset();
+  if constexpr (kHeat) {
+    if (heat_) heat_->Reset();
+  }
   dies_.ResetFriction();
   top_plane_ = config_.billet.DieGap();
   released_ = false;
@@ -322,7 +337,7 @@ StepReport PressModel<S, Dim, Solver>::AdvanceTo(S t_end, S stroke_end) {
     if (implicit_) return AdvanceImplicitly(t_end, stroke_end);
   }
   const S stroke0 = stroke_;
-  const auto steps = static_cast<std::int64_t>(std::ceil((t_end - t0) / dt_));
+  const auto steps = static_cast<std::int64_t>(ceil((t_end - t0) / dt_));
   const S dt = (t_end - t0) / S(steps);
   step_dt_ = dt;  // the friction springs take v_t dt of this step
   die_velocity_ = (stroke_end - stroke0) / (t_end - t0);
@@ -356,14 +371,18 @@ void PressModel<S, Dim, Solver>::AccumulateHeat(S dt) {
 // split), with the plastic heat of the interval as the source.
 template <typename S, int Dim, typename Solver>
 StepReport PressModel<S, Dim, Solver>::FinishThermalInterval(S interval, StepReport report) {
-  if (!heat_) return report;
-  for (std::size_t i = 0; i < heat_source_.size(); ++i) {
-    heat_source_[i] = heat_accumulated_[i] / interval;
-    heat_accumulated_[i] = S(0);
+  if constexpr (kHeat) {
+    if (!heat_) return report;
+    for (std::size_t i = 0; i < heat_source_.size(); ++i) {
+      heat_source_[i] = heat_accumulated_[i] / interval;
+      heat_accumulated_[i] = S(0);
+    }
+    thermal_report_ =
+        heat_->Advance(interval, solver_.state().F, heat_source_, solver_.temperature());
+    if (thermal_report_.status != ThermalStatus::kOk) report = {StepStatus::kThermalFailure, -1};
+  } else {
+    (void)interval;
   }
-  thermal_report_ =
-      heat_->Advance(interval, solver_.state().F, heat_source_, solver_.temperature());
-  if (thermal_report_.status != ThermalStatus::kOk) report = {StepStatus::kThermalFailure, -1};
   return report;
 }
 
@@ -400,7 +419,7 @@ StepReport PressModel<S, Dim, Solver>::AdvanceImplicitly(S t_end,
   state.time = solved_time_;  // the increments start where the last one ended
   const S stroke0 = solved_stroke_, time0 = solved_time_;
   const auto count = std::max<std::int64_t>(
-      1, static_cast<std::int64_t>(std::ceil(std::abs(stroke_end - stroke0) / increment_ - 1e-9)));
+      1, static_cast<std::int64_t>(ceil(abs(stroke_end - stroke0) / increment_ - S(1e-9))));
   StepReport report;
   for (std::int64_t k = 1; k <= count; ++k) {
     const S t = time0 + (t_end - time0) * S(k) / S(count);
@@ -440,7 +459,7 @@ StepReport PressModel<S, Dim, Solver>::IncrementTo(S t, S stroke) {
       implicit_totals_.residuals += r.residuals;
       if (r.status != IncrementStatus::kConverged) {
         ++implicit_totals_.cutbacks;
-        const S travel = std::abs(se - solved_stroke_);
+        const S travel = abs(se - solved_stroke_);
         if (travel <= S(2) * o.min_increment_over_gap * gap || top >= 48) {
           return {StepStatus::kIncrementFailed, r.particle};
         }
@@ -451,7 +470,7 @@ StepReport PressModel<S, Dim, Solver>::IncrementTo(S t, S stroke) {
       }
       --top;
       ++implicit_totals_.increments;
-      const S travel = std::abs(se - solved_stroke_);
+      const S travel = abs(se - solved_stroke_);
       previous_stroke_ = solved_stroke_;
       previous_load_top_ = solved_load_top_;
       previous_load_bottom_ = solved_load_bottom_;
@@ -505,7 +524,7 @@ PressOutputs<S> PressModel<S, Dim, Solver>::Outputs() const {
   out.mean_temperature = temperature / volume;
   out.contact_radius = loads_.contact_radius;
   const S H0 = config_.billet.DieGap(), H = H0 - stroke_;
-  out.true_strain = std::log(H0 / H);
+  out.true_strain = log(H0 / H);
   const S A0 = Pi<S>() * config_.billet.radius * config_.billet.radius;
   out.true_stress = out.load_top / (A0 * H0 / H);
   return out;
@@ -541,6 +560,8 @@ template class PressModel<float, 2>;
 template class PressModel<float, 3>;
 template class PressModel<double, 2>;
 template class PressModel<double, 3>;
+template class PressModel<Fixed, 2>;
+template class PressModel<Fixed, 3>;
 template class PressModel<float, 3, UlsphSolver<float, 3>>;
 template class PressModel<double, 3, UlsphSolver<double, 3>>;
 

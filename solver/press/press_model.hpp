@@ -232,13 +232,17 @@ class PressModel {
   ImplicitTotals implicit_totals_;
   // Heat: the conduction solver, which particle faces touch which die, and the plastic heat
   // accumulated over the current interval [J/m^3 of reference volume].
-  std::unique_ptr<HeatConduction<S, Dim>> heat_;
+  // Heat runs on CVODE (double): with the fixed-point scalar the model is isothermal (the
+  // constructor rejects the [thermal] table) and holds no conduction solver.
+  static constexpr bool kHeat = !ScalarTraits<S>::kFixedPoint;
+  struct NoHeatConduction {};
+  std::unique_ptr<std::conditional_t<kHeat, HeatConduction<S, Dim>, NoHeatConduction>> heat_;
   std::vector<std::int8_t> die_face_;  // +1 top die, -1 bottom die, 0 none
   std::vector<S> heat_accumulated_;
   std::vector<S> heat_source_;  // mean source over the interval [W/m^3]
   ThermalReport thermal_report_;
   void SetUpHeat();
-  void SetUpHeatOnReferenceModel() requires(kTotalLagrangian);
+  void SetUpHeatOnReferenceModel() requires(kTotalLagrangian&& kHeat);
   void StartInHomogeneousFlow();
 };
 
@@ -255,6 +259,8 @@ extern template class PressModel<float, 2>;
 extern template class PressModel<float, 3>;
 extern template class PressModel<double, 2>;
 extern template class PressModel<double, 3>;
+extern template class PressModel<Fixed, 2>;
+extern template class PressModel<Fixed, 3>;
 extern template class PressModel<float, 3, UlsphSolver<float, 3>>;
 extern template class PressModel<double, 3, UlsphSolver<double, 3>>;
 

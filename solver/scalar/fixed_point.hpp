@@ -126,8 +126,10 @@ class Fixed {
   static constexpr std::int64_t kMaxRaw = fixed_detail::kMaxRaw;
 
   constexpr Fixed() = default;
+  // Integers convert implicitly (exactly, or saturating), as Eigen writes `x != 0` and `m << 0`;
+  // floating point only explicitly, so that no double arithmetic slips into the solver.
   template <typename I, std::enable_if_t<std::is_integral_v<I>, int> = 0>
-  constexpr explicit Fixed(I n)
+  constexpr Fixed(I n)  // NOLINT(google-explicit-constructor)
       : raw_(fixed_detail::Narrow(FixedWide(n) * kOneRaw, "conversion from an integer")) {}
   constexpr explicit Fixed(float x) : raw_(FromFloating(static_cast<double>(x))) {}
   constexpr explicit Fixed(double x) : raw_(FromFloating(x)) {}
@@ -221,17 +223,23 @@ constexpr FixedWide kLn2Q100 = (FixedWide(0xb17217f7dULL) << 64) | FixedWide(0x1
 constexpr std::int64_t kLn2Q62 = 0x2c5c85fdf473de6bLL;
 constexpr std::int64_t kSqrt2Q62 = 0x5a827999fcef3242LL;
 
-// a b in Q62, rounded.
+// a b in Q62, rounded to nearest (ties up: inside the series the bias of 2^-63 is immaterial,
+// and the branch-free form halves the cost of the polynomials).
 constexpr std::int64_t MulQ62(std::int64_t a, std::int64_t b) {
-  return static_cast<std::int64_t>(RoundShift(FixedWide(a) * b, kQ));
+  return static_cast<std::int64_t>((FixedWide(a) * b + (FixedWide(1) << (kQ - 1))) >> kQ);
+}
+
+// Number of significant bits of n (0 for 0).
+constexpr int BitLength(FixedWideU n) {
+  const auto hi = static_cast<std::uint64_t>(n >> 64), lo = static_cast<std::uint64_t>(n);
+  if (hi != 0) return 128 - __builtin_clzll(hi);
+  return lo != 0 ? 64 - __builtin_clzll(lo) : 0;
 }
 
 // floor(sqrt(n)) by Newton's iteration from above (monotone decreasing to the floor root).
 constexpr FixedWideU IntegerSqrt(FixedWideU n) {
   if (n < 2) return n;
-  int bits = 0;
-  for (FixedWideU t = n; t != 0; t >>= 1)
-    ++bits;
+  const int bits = BitLength(n);
   FixedWideU r = FixedWideU(1) << ((bits + 1) / 2);  // >= sqrt(n)
   while (true) {
     const FixedWideU next = (r + n / r) / 2;
@@ -243,9 +251,7 @@ constexpr FixedWideU IntegerSqrt(FixedWideU n) {
 // floor(cbrt(n)) the same way.
 constexpr FixedWideU IntegerCbrt(FixedWideU n) {
   if (n < 2) return n;
-  int bits = 0;
-  for (FixedWideU t = n; t != 0; t >>= 1)
-    ++bits;
+  const int bits = BitLength(n);
   FixedWideU r = FixedWideU(1) << ((bits + 2) / 3);  // >= cbrt(n)
   while (true) {
     const FixedWideU next = (2 * r + n / (r * r)) / 3;
@@ -262,22 +268,42 @@ constexpr std::int64_t InverseFactorialQ62(int n) {
   return (kOne62 + f / 2) / f;
 }
 
+// The series coefficients, computed once at compile time: 1/n! (n = 0..15) and 1/(2k+1)
+// (k = 0..12) in Q62.
+struct SeriesTables {
+  std::int64_t inverse_factorial[16]{};
+  std::int64_t inverse_odd[13]{};
+};
+constexpr SeriesTables MakeSeriesTables() {
+  SeriesTables t;
+  for (int n = 0; n < 16; ++n)
+    t.inverse_factorial[n] = InverseFactorialQ62(n);
+  for (int k = 0; k < 13; ++k)
+    t.inverse_odd[k] = (kOne62 + (2 * k + 1) / 2) / (2 * k + 1);
+  return t;
+}
+inline constexpr SeriesTables kSeries = MakeSeriesTables();
+
 // exp(r) for |r| <= 0.35 (Q62): Taylor to r^15 (truncation < 2^-70), Horner in Q62.
 constexpr std::int64_t ExpSmallQ62(std::int64_t r) {
-  std::int64_t p = InverseFactorialQ62(15);
+  std::int64_t p = kSeries.inverse_factorial[15];
   for (int n = 14; n >= 0; --n)
-    p = InverseFactorialQ62(n) + MulQ62(r, p);
+    p = kSeries.inverse_factorial[n] + MulQ62(r, p);
   return p;
 }
 
-// exp(x) = m 2^(k - 62) for x in Q62 (|x| < 2^70): k = round(x / ln 2), r = x - k ln 2 with ln 2
-// in Q100, m = exp(r) in Q62 (in [0.70, 1.42] 2^62).
+// exp(x) = m 2^(k - 62) for x in Q62 (|x| < 2^70): k ~ round(x / ln 2), r = x - k ln 2 with
+// ln 2 in Q100, m = exp(r) in Q62 (in [0.70, 1.42] 2^62).
 struct ExpParts {
   std::int64_t mantissa;
   int exponent;
 };
 constexpr ExpParts ExpQ62(FixedWide x) {
-  const FixedWide k = RoundDivide(x, kLn2Q62);
+  // k = round(x / ln 2) by a multiplication with 2^32 / ln 2 (6196328018.7) on x in Q32: off
+  // from the exact quotient by < 1e-8, so |r| <= ln 2 / 2 + 1e-8, inside the series' range.
+  constexpr std::int64_t kInverseLn2Q32 = 6196328019LL;
+  const FixedWide k =
+      RoundShift(FixedWide(static_cast<std::int64_t>(x >> 30)) * kInverseLn2Q32, 64);
   const FixedWide r100 = x * (FixedWide(1) << 38) - k * kLn2Q100;
   const auto r = static_cast<std::int64_t>(RoundShift(r100, 38));
   return {ExpSmallQ62(r), static_cast<int>(k)};
@@ -298,9 +324,7 @@ constexpr FixedWide ScaleParts(ExpParts e, int fraction) {
 // ln m = 2 atanh(z), z = (m - 1)/(m + 1), |z| <= 0.1716: the odd series to z^25 (truncation
 // < 2^-64), and e ln 2 with ln 2 in Q100.
 constexpr FixedWide LogQ62(FixedWideU v, int fraction) {
-  int msb = -1;
-  for (FixedWideU t = v; t != 0; t >>= 1)
-    ++msb;
+  const int msb = BitLength(v) - 1;
   // m in Q62: v shifted so its top bit lands on bit 62 (or 61 when m would exceed sqrt 2).
   auto place = [&](int top) {
     return top >= msb ? static_cast<std::int64_t>(v << (top - msb))
@@ -315,9 +339,9 @@ constexpr FixedWide LogQ62(FixedWideU v, int fraction) {
   const std::int64_t z =
       static_cast<std::int64_t>(RoundDivide(FixedWide(m - kOne62) << kQ, FixedWide(m) + kOne62));
   const std::int64_t w = MulQ62(z, z);
-  std::int64_t s = (kOne62 + 12) / 25;  // 1/25
+  std::int64_t s = kSeries.inverse_odd[12];  // 1/25
   for (int k = 11; k >= 0; --k)
-    s = (kOne62 + (2 * k + 1) / 2) / (2 * k + 1) + MulQ62(w, s);
+    s = kSeries.inverse_odd[k] + MulQ62(w, s);
   const std::int64_t ln_m = 2 * MulQ62(z, s);
   return RoundShift(FixedWide(e) * kLn2Q100 + (FixedWide(ln_m) << 38), 38);
 }
@@ -338,8 +362,9 @@ constexpr bool isfinite(Fixed x) {
 constexpr bool isinf(Fixed x) {
   return x.saturated();
 }
-constexpr bool isnan(Fixed) {
-  return false;
+// The saturated value stands for Inf and NaN alike (the quiet_NaN() of the limits below).
+constexpr bool isnan(Fixed x) {
+  return x.saturated();
 }
 constexpr bool signbit(Fixed x) {
   return x.raw() < 0;

@@ -2,6 +2,14 @@
 
 # The fixed-point scalar: rounding, saturation, Eigen, elementary functions (issue 13).
 forgetwin_add_test(NAME test_fixed_point SOURCES scalar/fixed_point_test.cpp LIBS ft_solver LABELS unit)
+# The committed flow laws converted to the fixed-point units against double (issue 13).
+forgetwin_add_test(NAME test_fixed_flow_laws SOURCES scalar/fixed_flow_laws_test.cpp LIBS ft_case
+  LABELS unit)
+# The total-Lagrangian solver and the explicit press model in fixed point against double (issue 13).
+forgetwin_add_test(NAME test_tlsph_fixed SOURCES explicit/tlsph_fixed_test.cpp LIBS ft_solver
+  LABELS verification)
+forgetwin_add_test(NAME test_press_model_fixed SOURCES press/press_model_fixed_test.cpp
+  LIBS ft_solver LABELS verification)
 
 # Flow-stress laws (solver/materials/flow_stress.hpp): Johnson-Cook, Hensel-Spittel, Zener-Hollomon.
 forgetwin_add_test(NAME test_flow_stress SOURCES materials/flow_stress_test.cpp LIBS ft_solver LABELS unit)
@@ -47,3 +55,60 @@ add_subdirectory(calculix)
 # The implicit model against the CalculiX reference tables (issue 12); the friction case is long.
 forgetwin_add_test(NAME test_calculix_comparison SOURCES implicit/calculix_comparison_test.cpp
   LIBS ft_solver ft_calculix_reference LABELS verification)
+
+# --- the fixed-point solver's bit identity across compilers and CPUs (issue 13) ---
+# forge-fixed-golden needs only the solver's core and explicit sources and Eigen's headers, so it
+# builds four ways: this build (GCC -O2 or the sanitizer build), GCC -O0, Clang -O2 and aarch64
+# (run under qemu-user); each must print tests/golden/fixed-point-table1.csv byte for byte.
+set(FIXED_GOLDEN_SOURCES
+  ${PROJECT_SOURCE_DIR}/tests/solver/scalar/fixed_golden_main.cpp
+  ${PROJECT_SOURCE_DIR}/solver/core/reference_model.cpp
+  ${PROJECT_SOURCE_DIR}/solver/explicit/tlsph.cpp)
+set(FIXED_GOLDEN_FILE ${PROJECT_SOURCE_DIR}/tests/golden/fixed-point-table1.csv)
+add_executable(forge-fixed-golden ${FIXED_GOLDEN_SOURCES})
+target_include_directories(forge-fixed-golden PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(forge-fixed-golden PRIVATE Eigen3::Eigen forgetwin_strict)
+add_test(NAME fixed_golden_this_build COMMAND forge-fixed-golden --compare ${FIXED_GOLDEN_FILE})
+set_tests_properties(fixed_golden_this_build PROPERTIES LABELS verification TIMEOUT 300)
+
+if(NOT FORGETWIN_SANITIZE)
+  get_target_property(FIXED_GOLDEN_EIGEN Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  file(GLOB_RECURSE FIXED_GOLDEN_HEADERS ${PROJECT_SOURCE_DIR}/solver/*.hpp)
+  # The project's determinism flags (no contraction, no fast math); warnings are the main
+  # build's business (Clang 14 is stricter about sign conversions than the code is written for).
+  set(FIXED_GOLDEN_FLAGS -std=c++20 -I${PROJECT_SOURCE_DIR} -isystem ${FIXED_GOLDEN_EIGEN}
+    -ffp-contract=off -fno-fast-math)
+  # forgetwin_fixed_golden_variant(NAME COMPILER "FLAGS" [RUNNER...]): builds the probe with
+  # COMPILER and FLAGS and adds the test fixed_golden_NAME comparing its output with the golden.
+  function(forgetwin_fixed_golden_variant name compiler flags)
+    set(exe ${CMAKE_CURRENT_BINARY_DIR}/forge-fixed-golden-${name})
+    separate_arguments(variant_flags UNIX_COMMAND "${flags}")
+    add_custom_command(OUTPUT ${exe}
+      COMMAND ${compiler} ${FIXED_GOLDEN_FLAGS} ${variant_flags} ${FIXED_GOLDEN_SOURCES} -o ${exe}
+      DEPENDS ${FIXED_GOLDEN_SOURCES} ${FIXED_GOLDEN_HEADERS}
+      COMMENT "forge-fixed-golden with ${compiler} ${flags}" VERBATIM)
+    add_custom_target(forge-fixed-golden-${name} ALL DEPENDS ${exe})
+    add_test(NAME fixed_golden_${name} COMMAND ${ARGN} ${exe} --compare ${FIXED_GOLDEN_FILE})
+    set_tests_properties(fixed_golden_${name} PROPERTIES LABELS "verification;bit-identity"
+      TIMEOUT 600)
+  endfunction()
+  forgetwin_fixed_golden_variant(gcc-O0 ${CMAKE_CXX_COMPILER} "-O0 -march=x86-64-v2")
+  find_program(FORGETWIN_CLANGXX NAMES clang++ clang++-14)
+  find_program(FORGETWIN_AARCH64_GXX aarch64-linux-gnu-g++)
+  find_program(FORGETWIN_QEMU_AARCH64 qemu-aarch64)
+  if(FORGETWIN_CLANGXX)
+    forgetwin_fixed_golden_variant(clang-O2 ${FORGETWIN_CLANGXX} "-O2 -march=x86-64-v2")
+  else()
+    message(WARNING "clang++ not found: fixed_golden_clang-O2 is not built (scripts/setup.sh)")
+  endif()
+  if(FORGETWIN_AARCH64_GXX AND FORGETWIN_QEMU_AARCH64)
+    # Static, so that qemu needs no aarch64 sysroot at run time.
+    forgetwin_fixed_golden_variant(aarch64-O2 ${FORGETWIN_AARCH64_GXX} "-O2 -static"
+      ${FORGETWIN_QEMU_AARCH64})
+    set_tests_properties(fixed_golden_aarch64-O2 PROPERTIES LABELS "verification;bit-identity;aarch64")
+  else()
+    message(WARNING "aarch64-linux-gnu-g++ or qemu-aarch64 not found: fixed_golden_aarch64-O2 is "
+      "not built (scripts/setup.sh installs g++-aarch64-linux-gnu and qemu-user)")
+  endif()
+endif()
+# --- end bit identity ---
