@@ -1,5 +1,6 @@
 // Particle-steps per second of TlsphSolver::Step() on one core, for the seed's billet
-// (25.4 mm x 25.4 mm cylinder): 3-D and axisymmetric at the same spacing, float and double.
+// (25.4 mm x 25.4 mm cylinder): 3-D and axisymmetric at the same spacing, float, double and the
+// fixed-point Fixed (issue 13; in its mm-ms-g units, solver/scalar/fixed_units.hpp).
 // items_per_second is the figure (particle-steps / s). The argument is particles across the
 // radius: 9 gives 4,572 particles in 3-D (dx = 1.41 mm).
 #include <benchmark/benchmark.h>
@@ -9,11 +10,17 @@
 namespace forgetwin::solver {
 namespace {
 
+// SI -> the scalar's units: mm, MPa and g/mm^3 for fixed point, SI for float and double.
+template <typename S>
+constexpr double kLengthUnit = ScalarTraits<S>::kFixedPoint ? 1e3 : 1;
+template <typename S>
+constexpr double kStressUnit = ScalarTraits<S>::kFixedPoint ? 1e-6 : 1;
+
 template <typename S>
 Material<S> Aluminium() {
   Material<S> m;
-  m.density = S(2810);
-  m.youngs_modulus = S(70e9);
+  m.density = S(2810 * kStressUnit<S>);  // kg/m^3 -> g/mm^3 is the same 1e-6
+  m.youngs_modulus = S(70e9 * kStressUnit<S>);
   m.poisson_ratio = S(0.33);
   return m;
 }
@@ -26,7 +33,7 @@ void RunSteps(benchmark::State& bench, const ReferenceParticles<S, Dim>& particl
   solver.SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
                          [](const Vec<S, Dim>& X) {
                            Vec<S, Dim> v = Vec<S, Dim>::Zero();
-                           v[Dim - 1] = S(-0.1) * X[Dim - 1] / S(0.0254);
+                           v[Dim - 1] = S(-0.1) * X[Dim - 1] / S(0.0254 * kLengthUnit<S>);
                            return v;
                          });
   const S dt = solver.StableTimeStep();
@@ -43,7 +50,7 @@ void RunSteps(benchmark::State& bench, const ReferenceParticles<S, Dim>& particl
 template <typename S>
 void BM_Step_3D(benchmark::State& bench) {
   const auto n = static_cast<int>(bench.range(0));
-  const S radius = S(0.0127), dx = radius / S(n);
+  const S radius = S(0.0127 * kLengthUnit<S>), dx = radius / S(n);
   SolverConfig<S> config;
   config.kernel.h_over_dx = S(1.05);
   RunSteps<S, 3>(bench, MakeCylinder3D<S>(radius, S(2) * radius, dx), config);
@@ -52,7 +59,7 @@ void BM_Step_3D(benchmark::State& bench) {
 template <typename S>
 void BM_Step_Axisym(benchmark::State& bench) {
   const auto n = static_cast<int>(bench.range(0));
-  const S radius = S(0.0127), dx = radius / S(n);
+  const S radius = S(0.0127 * kLengthUnit<S>), dx = radius / S(n);
   RunSteps<S, 2>(bench, MakeAxisymmetricCylinder<S>(radius, S(2) * radius, dx), SolverConfig<S>{});
 }
 
@@ -60,6 +67,8 @@ BENCHMARK(BM_Step_3D<double>)->Name("BM_Step_3D_double")->Arg(9)->Arg(2);
 BENCHMARK(BM_Step_3D<float>)->Name("BM_Step_3D_float")->Arg(9)->Arg(2);
 BENCHMARK(BM_Step_Axisym<double>)->Name("BM_Step_Axisym_double")->Arg(9)->Arg(2);
 BENCHMARK(BM_Step_Axisym<float>)->Name("BM_Step_Axisym_float")->Arg(9)->Arg(2);
+BENCHMARK(BM_Step_3D<Fixed>)->Name("BM_Step_3D_fixed")->Arg(9)->Arg(2);
+BENCHMARK(BM_Step_Axisym<Fixed>)->Name("BM_Step_Axisym_fixed")->Arg(9)->Arg(2);
 
 }  // namespace
 }  // namespace forgetwin::solver

@@ -81,9 +81,10 @@ if(NOT FORGETWIN_SANITIZE)
   # forgetwin_fixed_golden_variant(NAME COMPILER "FLAGS" [RUNNER...]): builds the probe with
   # COMPILER and FLAGS and adds the test fixed_golden_NAME comparing its output with the golden.
   function(forgetwin_fixed_golden_variant name compiler flags)
-    set(exe ${CMAKE_CURRENT_BINARY_DIR}/forge-fixed-golden-${name})
+    set(exe ${CMAKE_CURRENT_BINARY_DIR}/fixed-golden-${name}/forge-fixed-golden)
     separate_arguments(variant_flags UNIX_COMMAND "${flags}")
     add_custom_command(OUTPUT ${exe}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/fixed-golden-${name}
       COMMAND ${compiler} ${FIXED_GOLDEN_FLAGS} ${variant_flags} ${FIXED_GOLDEN_SOURCES} -o ${exe}
       DEPENDS ${FIXED_GOLDEN_SOURCES} ${FIXED_GOLDEN_HEADERS}
       COMMENT "forge-fixed-golden with ${compiler} ${flags}" VERBATIM)
