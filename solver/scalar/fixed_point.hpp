@@ -31,7 +31,7 @@
 //   quantity               unit       range in the cases        resolution 2^-32   note
 //   position, dx, h        mm         0.4 .. 60                 2.3e-10 mm
 //   volume V0              mm^3       0.06 .. 600               2.3e-10 mm^3        >= 4e-9 rel.
-//   velocity               mm/ms=m/s  0 .. 0.1 (plate 3)        2.3e-10 m/s
+//   velocity               mm/ms=m/s  0 .. 3 (the plate test)   2.3e-10 m/s
 //   time, dt               ms         dt 1e-4 .. 1, t <= 1e6    2.3e-10 ms          dt >= 2e-6 rel.
 //   density (scaled)       g/mm^3     1e-3 .. 2e4               2.3e-10             rubber 2e-7
 //   rel. mass (scaled)          g          1e-3 .. 1e7               2.3e-10 g stress, E, lambda,
