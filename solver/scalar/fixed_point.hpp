@@ -28,21 +28,24 @@
 // molar energies stay J/mol (only Q / (R T) appears). Ranges of the press cases (4-32 across,
 // 12.7 x 25.4 mm billets, mass scaling to 1000 x the ram speed) against the format:
 //
-//   quantity               unit       range in the cases        resolution 2^-32   note
-//   position, dx, h        mm         0.4 .. 60                 2.3e-10 mm
-//   volume V0              mm^3       0.06 .. 600               2.3e-10 mm^3        >= 4e-9 rel.
-//   velocity               mm/ms=m/s  0 .. 3 (the plate test)   2.3e-10 m/s
-//   time, dt               ms         dt 1e-4 .. 1, t <= 1e6    2.3e-10 ms          dt >= 2e-6 rel.
-//   density (scaled)       g/mm^3     1e-3 .. 2e4               2.3e-10             rubber 2e-7
-//   rel. mass (scaled)          g          1e-3 .. 1e7               2.3e-10 g stress, E, lambda,
-//   mu  MPa        1e-4 .. 2.1e5             2.3e-10 MPa strain rate            1/ms       1e-9 ..
-//   1                 2.3e-10 /ms         floors ~2e-1 rel. force, load            N          0 ..
-//   1e6                  2.3e-10 N stiffness              N/mm       1e2 .. 1e9 release spring
-//   energy, work           mJ         0 .. 2e6                  2.3e-10 mJ
+// clang-format off
+//   quantity               unit        range in the cases       resolution 2^-32  note
+//   position, dx, h        mm          0.4 .. 60                2.3e-10 mm
+//   volume V0              mm^3        0.06 .. 600              2.3e-10 mm^3      >= 4e-9 rel.
+//   velocity               mm/ms=m/s   0 .. 3 (the plate test)  2.3e-10 m/s
+//   time, dt               ms          dt 1e-4 .. 1, t <= 1e6   2.3e-10 ms        dt >= 2e-6 rel.
+//   density (scaled)       g/mm^3      1e-3 .. 2e4              2.3e-10           rubber 2e-7 rel.
+//   mass (scaled)          g           1e-3 .. 1e7              2.3e-10 g
+//   stress, E, lambda, mu  MPa         1e-4 .. 2.1e5            2.3e-10 MPa
+//   strain rate            1/ms        1e-9 .. 1                2.3e-10 /ms       floors ~2e-1 rel.
+//   force, load            N           0 .. 1e6                 2.3e-10 N
+//   stiffness              N/mm        1e2 .. 1e9                                 release spring
+//   energy, work           mJ          0 .. 2e6                 2.3e-10 mJ
 //   energy density         MPa=mJ/mm^3 0 .. 500
-//   temperature            K          273 .. 1200               2.3e-10 K
-//   Q / R                  K          1e4 .. 5e4                (Q in J/mol, R in J/(mol K))
-//   exp() arguments        -          <= 21.4 (exp(21.4) = 2e9) the flow laws' exponentials
+//   temperature            K           273 .. 1200              2.3e-10 K
+//   Q / R                  K           1e4 .. 5e4               (Q in J/mol, R in J/(mol K))
+//   exp() arguments        -           <= 21.4 (exp(21.4) = 2e9), the flow laws' exponentials
+// clang-format on
 // The largest intermediate is the release spring of the top die (4 M A / dx, 5e8 N/mm at 32
 // across); squares of stresses (|s|^2 in the return mapping) stay below 1e6 MPa^2. A quantity
 // outside its range saturates and raises the status (never a silent wrap).
