@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 namespace forgetwin::monitor {
@@ -145,9 +146,20 @@ json HealthJson(const MonitorState& state, double now_s) {
             {"timing", state.timings().count}}}};
 }
 
+// The counts come off the wire: a damaged or foreign status may carry any int64 (found by
+// fuzz_twin_messages), so a negative count adds nothing and the sum saturates instead of
+// overflowing.
 std::int64_t Rejected(const Status& s) {
-  return s.rejected_nan + s.rejected_out_of_range + s.rejected_time_backwards +
-         s.rejected_duplicate + s.rejected_glitch + s.rejected_bad_fingerprint;
+  std::int64_t total = 0;
+  for (const std::int64_t n : {s.rejected_nan, s.rejected_out_of_range, s.rejected_time_backwards,
+                               s.rejected_duplicate, s.rejected_glitch,
+                               s.rejected_bad_fingerprint}) {
+    if (n <= 0) continue;
+    total = n > std::numeric_limits<std::int64_t>::max() - total
+                ? std::numeric_limits<std::int64_t>::max()
+                : total + n;
+  }
+  return total;
 }
 
 std::string Format(const char* format, double a, double b = 0.0) {

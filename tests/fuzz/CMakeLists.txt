@@ -5,7 +5,9 @@
 #                      that a normal CTest run (release and asan) replays them; label unit;
 #   fuzz_<name>        with FORGETWIN_FUZZ (clang; preset `fuzz`): the libFuzzer program, and a
 #                      CTest `fuzz_smoke_<name>` running it for FORGETWIN_FUZZ_SMOKE_SECONDS (30)
-#                      from the seed corpus (new inputs go to the build tree, never the sources);
+#                      from the seed corpus with a fixed libFuzzer seed (so that a CI run is
+#                      reproducible; the 10-minute campaigns of the notes use random seeds; new
+#                      inputs go to the build tree, never the sources);
 #                      label fuzz-smoke.
 set(FUZZ_TARGETS press_csv case_toml material_toml lcm_log twin_measurement twin_messages)
 set(FUZZ_LIBS_press_csv ft_presslog)
@@ -40,7 +42,7 @@ foreach(name IN LISTS FUZZ_TARGETS)
       list(APPEND inputs ${regressions})
     endif()
     add_test(NAME fuzz_smoke_${name}
-      COMMAND fuzz_${name} -max_total_time=${FORGETWIN_FUZZ_SMOKE_SECONDS} -rss_limit_mb=2048
+      COMMAND fuzz_${name} -seed=1 -max_total_time=${FORGETWIN_FUZZ_SMOKE_SECONDS} -rss_limit_mb=2048
         -timeout=60 -artifact_prefix=${work}/artifacts/ -print_final_stats=1
         ${work}/corpus ${inputs})
     set_tests_properties(fuzz_smoke_${name} PROPERTIES LABELS fuzz-smoke
