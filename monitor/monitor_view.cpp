@@ -151,9 +151,9 @@ json HealthJson(const MonitorState& state, double now_s) {
 // overflowing.
 std::int64_t Rejected(const Status& s) {
   std::int64_t total = 0;
-  for (const std::int64_t n : {s.rejected_nan, s.rejected_out_of_range, s.rejected_time_backwards,
-                               s.rejected_duplicate, s.rejected_glitch,
-                               s.rejected_bad_fingerprint}) {
+  for (const std::int64_t n :
+       {s.rejected_nan, s.rejected_out_of_range, s.rejected_time_backwards, s.rejected_duplicate,
+        s.rejected_glitch, s.rejected_bad_fingerprint}) {
     if (n <= 0) continue;
     total = n > std::numeric_limits<std::int64_t>::max() - total
                 ? std::numeric_limits<std::int64_t>::max()

@@ -16,7 +16,7 @@ add_library(ft_solver STATIC
   implicit/quasi_static.cpp
   heat/thermal.cpp
   press/press_model.cpp
-  scalar/fixed_units.cpp)
+  scalar/model_units.cpp)
 target_include_directories(ft_solver PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ft_solver PUBLIC Eigen3::Eigen SUNDIALS::cvode forgetwin_strict)
 add_subdirectory(sim)

@@ -18,6 +18,12 @@ function(forgetwin_add_test)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
+  # The sanitizer build runs no `verification` test (scripts/test.sh: long numerical runs of code
+  # the unit tests cover), so it does not build their binaries either (`ninja <name>` still can).
+  if(FORGETWIN_SANITIZE AND ARG_LABELS STREQUAL "verification")
+    set_target_properties(${ARG_NAME} PROPERTIES EXCLUDE_FROM_ALL TRUE)
+    return()
+  endif()
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()

@@ -21,6 +21,7 @@ add_library(ft_twin STATIC
   field_sampler.cpp
   cycle_timing.cpp
   estimator.cpp
+  twin_model.cpp
   twin_core.cpp)
 target_include_directories(ft_twin PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ft_twin PUBLIC ft_solver ft_msgs ft_press_sample PRIVATE forgetwin_strict)

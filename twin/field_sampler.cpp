@@ -32,7 +32,7 @@ int ClampIndex(double index, int n) {
 
 }  // namespace
 
-FieldSampler::FieldSampler(const FieldConfig& config, const Model& model) : config_(config) {
+FieldSampler::FieldSampler(const FieldConfig& config, const TwinModel& model) : config_(config) {
   CheckGridSize(config.nr, lcmt_twin_field::MAX_NR, "nr");
   CheckGridSize(config.nz, lcmt_twin_field::MAX_NZ, "nz");
   if (!(config.radius_over_billet >= 1.0 && config.radius_over_billet <= 10.0)) {
@@ -47,29 +47,28 @@ FieldSampler::FieldSampler(const FieldConfig& config, const Model& model) : conf
   const auto& billet = model.config().billet;
   dr_ = config.radius_over_billet * billet.radius / (config.nr - 1);
   dz_ = billet.height / (config.nz - 1);
-  half_cell_ = 0.5 * model.particles().spacing;
+  half_cell_ = 0.5 * model.spacing_m();
   const auto points = static_cast<std::size_t>(config.nr * config.nz);
   best_d2_.assign(points, 0.0);
   owner_.assign(points, -1);
-  const auto& reference = model.particles().position;
-  on_boundary_.assign(reference.size(), 0);
-  for (std::size_t i = 0; i < reference.size(); ++i) {
+  on_boundary_.assign(model.particle_count(), 0);
+  for (std::size_t i = 0; i < model.particle_count(); ++i) {
+    const Eigen::Vector2d X = model.reference_position(i);
     const double slack = kEdgeSlack * half_cell_;
-    if (reference[i][0] - half_cell_ <= slack) on_boundary_[i] |= kOnAxis;
-    if (reference[i][1] - half_cell_ <= slack) on_boundary_[i] |= kOnBottom;
+    if (X[0] - half_cell_ <= slack) on_boundary_[i] |= kOnAxis;
+    if (X[1] - half_cell_ <= slack) on_boundary_[i] |= kOnBottom;
   }
 }
 
 // Marks the grid points inside particle i's deformed cell. The cell's bounding box is
 // |F| (dx/2, dx/2) around x_i (|F| taken element-wise); each point in it is mapped back by F^-1.
 // A cell on the axis or the bottom face has no inner or lower edge: it reaches r = 0 or z = 0.
-void FieldSampler::Scatter(const Model& model, std::size_t i) {
-  const auto& state = model.solver().state();
-  const Eigen::Matrix2d F = state.F[i].topLeftCorner<2, 2>();
+void FieldSampler::Scatter(const ParticleSample& particle, std::size_t i) {
+  const Eigen::Matrix2d& F = particle.F;
   const double det = F.determinant();
   if (!(det > 0.0) || !std::isfinite(det)) return;  // an inverted cell has no inside
   const Eigen::Matrix2d Finv = F.inverse();
-  const Eigen::Vector2d x = state.x[i];
+  const Eigen::Vector2d& x = particle.x;
   const double h = half_cell_ * (1.0 + 1e3 * kEdgeSlack);  // a little wider than the test below
   const Eigen::Vector2d reach = F.cwiseAbs() * Eigen::Vector2d(h, h);
   const bool on_axis = (on_boundary_[i] & kOnAxis) != 0;
@@ -96,11 +95,10 @@ void FieldSampler::Scatter(const Model& model, std::size_t i) {
   }
 }
 
-void FieldSampler::Sample(const Model& model, lcmt_twin_field& out) {
+void FieldSampler::Sample(const TwinModel& model, lcmt_twin_field& out) {
   std::fill(owner_.begin(), owner_.end(), -1);
-  const auto& state = model.solver().state();
-  for (std::size_t i = 0; i < state.x.size(); ++i)
-    Scatter(model, i);
+  for (std::size_t i = 0; i < model.particle_count(); ++i)
+    Scatter(model.particle(i), i);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   out.nr = static_cast<std::int16_t>(config_.nr);
   out.nz = static_cast<std::int16_t>(config_.nz);
@@ -116,9 +114,9 @@ void FieldSampler::Sample(const Model& model, lcmt_twin_field& out) {
         out.temperature_K[a][b] = nan;
         continue;
       }
-      const auto pi = static_cast<std::size_t>(p);
-      out.plastic_strain[a][b] = static_cast<float>(state.plastic[pi].plastic_strain);
-      out.temperature_K[a][b] = static_cast<float>(state.temperature[pi]);
+      const ParticleSample owner = model.particle(static_cast<std::size_t>(p));
+      out.plastic_strain[a][b] = static_cast<float>(owner.plastic_strain);
+      out.temperature_K[a][b] = static_cast<float>(owner.temperature_K);
     }
   }
 }

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "forgetwin/lcmt_twin_field.hpp"
-#include "solver/press/press_model.hpp"
+#include "twin/twin_model.hpp"
 
 namespace forgetwin::twin {
 
@@ -31,20 +31,18 @@ struct FieldConfig {
 
 class FieldSampler {
  public:
-  using Model = solver::PressModel<double, 2>;
-
   // The grid spans r in [0, radius_over_billet R0] and z in [0, H0] of the model's billet.
   // Throws std::invalid_argument on a grid size outside the message's arrays or a bad ratio.
-  FieldSampler(const FieldConfig& config, const Model& model);
+  FieldSampler(const FieldConfig& config, const TwinModel& model);
 
   // Fills the grid fields of `out` (not utime or stroke) from the model's current state.
-  void Sample(const Model& model, lcmt_twin_field& out);
+  void Sample(const TwinModel& model, lcmt_twin_field& out);
 
   double dr_m() const { return dr_; }  // radial spacing, m
   double dz_m() const { return dz_; }  // axial spacing, m
 
  private:
-  void Scatter(const Model& model, std::size_t particle);
+  void Scatter(const ParticleSample& particle, std::size_t i);
 
   FieldConfig config_;
   double dr_ = 0, dz_ = 0;  // grid spacings, m

@@ -155,6 +155,7 @@ int main(int argc, char** argv) {
     return kBadInput;
   }
   twin::TwinConfig config;
+  config.scalar = press_case.scalar;
   config.field.interval_s = o.field_interval_s;
   config.max_steps_per_sample = o.max_steps_per_sample;
   std::unique_ptr<twin::TwinCore> core;
@@ -193,11 +194,13 @@ int main(int argc, char** argv) {
     }
     const twin::RamFilterConfig& filter = core->ram_filter_config();
     std::printf(
-        "forge-twin: case %s: %zu particles, %s %.4g s; ram filter window %.4g s, "
+        "forge-twin: case %s: %zu particles in %s, %s %.4g s; ram filter window %.4g s, "
         "tau %.4g s; input stale after %.4g s\n",
-        o.case_path.c_str(), core->model().particles().size(),
+        o.case_path.c_str(), core->model().particle_count(),
+        forgetwin::solver::ScalarTypeName(core->model().scalar()),
         core->model().is_implicit() ? "implicit, largest increment" : "explicit, time step",
-        core->model().time_step(), filter.window_s, filter.position_time_constant_s, filter.hold_s);
+        core->model().time_step_s(), filter.window_s, filter.position_time_constant_s,
+        filter.hold_s);
     std::fflush(stdout);
     if (!RunLoop(lcm, *core, channels.timing)) {
       std::fprintf(stderr, "forge-twin: error: the LCM loop failed on %s\n", o.lcm_url.c_str());

@@ -96,6 +96,22 @@ std::int8_t StateOf(Phase phase) {
   return Status::WAITING;
 }
 
+// What stopped the model, for a status text: the step status and, for a fixed-point overflow,
+// the operation and the quantity it hit (e.g. "scalar overflow (mul in stress)").
+struct FailureText {
+  char text[96];
+};
+FailureText Describe(const solver::StepReport& r) {
+  FailureText t{};
+  if (r.status == solver::StepStatus::kScalarOverflow) {
+    std::snprintf(t.text, sizeof t.text, "%s (%s in %s)", solver::ToString(r.status),
+                  r.operation ? r.operation : "?", r.quantity ? r.quantity : "?");
+  } else {
+    std::snprintf(t.text, sizeof t.text, "%s", solver::ToString(r.status));
+  }
+  return t;
+}
+
 long long Ll(std::int64_t v) {
   return static_cast<long long>(v);
 }
@@ -104,11 +120,11 @@ long long Ll(std::int64_t v) {
 
 TwinCore::TwinCore(const solver::PressConfig<double>& press, const TwinConfig& config)
     : config_(config),
-      model_(RequireAxisymmetric(press)),
+      model_(MakeTwinModel(RequireAxisymmetric(press), config.scalar)),
       validator_(ValidatorFor(config, press), press.initial_temperature, press.initial_temperature),
       filter_(FilterFor(config, press)),
       tracker_(config.moving_speed_fraction * press.max_ram_speed),
-      sampler_(config.field, model_) {
+      sampler_(config.field, *model_) {
   if (config.estimator.enabled) {
     estimator_ = std::make_unique<Estimator>(press, config.estimator, press.max_ram_speed);
   }
@@ -247,7 +263,7 @@ void TwinCore::Track(const Verdict& v) {
     // Keep the model's clock running from where it is (no step over the restart), and restart
     // the periodic clocks on the new time base.
     anchor_utime_ = s.utime;
-    anchor_offset_s_ = -model_.solver().state().time;
+    anchor_offset_s_ = -model_->time_s();
     status_clock_ = field_clock_ = false;
   }
   const Phase before = tracker_.phase();
@@ -288,11 +304,11 @@ void TwinCore::HoldOverGap(const Verdict& v, double die_position_m) {
     AbandonStroke(why);
     return;
   }
-  const solver::StepReport report = model_.Dwell(v.gap_s - motion_s, config_.dwell_heat_steps);
+  const solver::StepReport report = model_->Dwell(v.gap_s - motion_s, config_.dwell_heat_steps);
   if (report.status != solver::StepStatus::kOk) {
     model_failed_ = true;
-    SetError(ErrorKind::kSolver, "solver: %s in a %.6g s dwell, stroke %d",
-             solver::ToString(report.status), v.gap_s, static_cast<int>(tracker_.stroke()));
+    SetError(ErrorKind::kSolver, "solver: %s in a %.6g s dwell, stroke %d", Describe(report).text,
+             v.gap_s, static_cast<int>(tracker_.stroke()));
     return;
   }
   if (estimator_ && !estimator_->failed() &&
@@ -319,7 +335,7 @@ void TwinCore::AbandonStroke(const char* why) {
 
 // The next billet: the model back to its reference state, at a billet temperature [K].
 void TwinCore::ResetModel(double billet_temperature_K) {
-  model_.Reset(billet_temperature_K);
+  model_->Reset(billet_temperature_K);
   model_failed_ = false;
   die_position_m_ = 0;
   untracked_reported_ = false;
@@ -346,7 +362,7 @@ void TwinCore::DriveModel(Phase phase, double die_position_m) {
   }
   if (phase != Phase::kContact && phase != Phase::kForming && phase != Phase::kRetraction) return;
   // The measured die temperatures (the latest valid ones) set the contact conductance's sink.
-  model_.SetDieTemperatures(s.top_die_temperature_K, s.bottom_die_temperature_K);
+  model_->SetDieTemperatures(s.top_die_temperature_K, s.bottom_die_temperature_K);
   Advance(ModelTime(s.utime), die_position_m);
   if (estimator_ && !estimator_->failed() &&
       !estimator_->Advance(ModelTime(s.utime), die_position_m, s.top_die_temperature_K,
@@ -378,28 +394,28 @@ void TwinCore::StartStroke(const StrokeEvent& event, std::int64_t utime) {
 }
 
 void TwinCore::Advance(double t_target_s, double die_position_m) {
-  const double t0 = model_.solver().state().time;
+  const double t0 = model_->time_s();
   double t_end = t_target_s;
   double s_end = die_position_m;
   const std::int64_t budget = config_.max_steps_per_sample;
   if (budget > 0) {
     // Just under `budget` steps: AdvanceTo takes ceil((t_end - t0) / dt) of them.
-    const double t_budget = t0 + static_cast<double>(budget) * model_.time_step() * (1.0 - 1e-9);
+    const double t_budget = t0 + static_cast<double>(budget) * model_->time_step_s() * (1.0 - 1e-9);
     if (t_target_s > t_budget) {
       s_end = die_position_m_ +
               (die_position_m - die_position_m_) * (t_budget - t0) / (t_target_s - t0);
       t_end = t_budget;
     }
   }
-  const solver::StepReport report = model_.AdvanceTo(t_end, s_end);
+  const solver::StepReport report = model_->AdvanceTo(t_end, s_end);
   die_position_m_ = s_end;
-  lag_s_ = std::max(0.0, t_target_s - model_.solver().state().time);
+  lag_s_ = std::max(0.0, t_target_s - model_->time_s());
   if (report.status != solver::StepStatus::kOk) {
     model_failed_ = true;
     solver_status_ = Prediction::SOLVER_FAILED;
     SetError(ErrorKind::kSolver, "solver: %s at particle %d, stroke %d, model time %.6g s",
-             solver::ToString(report.status), static_cast<int>(report.particle),
-             static_cast<int>(tracker_.stroke()), model_.solver().state().time);
+             Describe(report).text, static_cast<int>(report.particle),
+             static_cast<int>(tracker_.stroke()), model_->time_s());
   } else if (t_end < t_target_s) {
     solver_status_ = Prediction::SOLVER_BEHIND;
   }
@@ -407,7 +423,7 @@ void TwinCore::Advance(double t_target_s, double die_position_m) {
 
 void TwinCore::FillPrediction() {
   const ValidSample& s = validator_.sample();
-  const solver::PressOutputs<double> out = model_.Outputs();
+  const solver::PressOutputs<double> out = model_->Outputs();
   Prediction& p = prediction_;
   p.utime = s.utime;
   p.stroke = tracker_.stroke();
@@ -438,7 +454,7 @@ void TwinCore::FillPrediction() {
   p.load_residual_N = p.measured_load_N - p.predicted_load_N;
   p.solver_status = solver_status_;
   p.lag_s = lag_s_;
-  p.solver_steps = model_.solver().state().steps;
+  p.solver_steps = model_->steps();
   prediction_ready_ = true;
 }
 
@@ -500,7 +516,7 @@ void TwinCore::MaybeField() {
   const std::int64_t utime = validator_.sample().utime;
   if (!tracker_.tracked() || model_failed_) return;
   if (field_clock_ && utime < next_field_utime_) return;
-  sampler_.Sample(model_, field_);
+  sampler_.Sample(*model_, field_);
   field_.utime = utime - ToMicroseconds(lag_s_);
   field_.stroke = tracker_.stroke();
   field_clock_ = true;

@@ -55,6 +55,7 @@
 #include "twin/input_validator.hpp"
 #include "twin/ram_filter.hpp"
 #include "twin/stroke_tracker.hpp"
+#include "twin/twin_model.hpp"
 
 namespace forgetwin::twin {
 
@@ -89,14 +90,15 @@ struct TwinConfig {
   double max_dwell_s = 600.0;
   // Thermal steps (implicit: CVODE's BDF) over one dwell, whatever its length, 1.
   int dwell_heat_steps = 4;
+  // The scalar the press model computes in (the case's [solver] scalar; twin/twin_model.hpp).
+  solver::ScalarType scalar = solver::ScalarType::kDouble;
 };
 
 class TwinCore {
  public:
-  using Model = solver::PressModel<double, 2>;
-
-  // Builds the axisymmetric press model of `press` (allocates). Throws std::invalid_argument
-  // naming the setting on a bad configuration (a billet that is not axisymmetric, a bad grid).
+  // Builds the axisymmetric press model of `press` in config.scalar (allocates). Throws
+  // std::invalid_argument naming the setting on a bad configuration (a billet that is not
+  // axisymmetric, a bad grid).
   TwinCore(const solver::PressConfig<double>& press, const TwinConfig& config = {});
 
   // One decoded measurement. Returns true when it was accepted (a prediction is then ready).
@@ -123,7 +125,7 @@ class TwinCore {
   const lcmt_twin_status& status() const { return status_; }
 
   const ValidatorCounts& counts() const { return validator_.counts(); }
-  const Model& model() const { return model_; }
+  const TwinModel& model() const { return *model_; }
   const TwinConfig& config() const { return config_; }
   Phase phase() const { return tracker_.phase(); }
   const RamEstimate& ram() const { return filter_.last(); }
@@ -166,7 +168,7 @@ class TwinCore {
   double ModelTime(std::int64_t utime) const;
 
   TwinConfig config_;
-  Model model_;
+  std::unique_ptr<TwinModel> model_;  // in the case's scalar (twin/twin_model.hpp)
   InputValidator validator_;
   RamFilter filter_;
   StrokeTracker tracker_;

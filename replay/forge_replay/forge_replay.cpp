@@ -34,6 +34,7 @@ ReplayResult ReplayToDirectory(const std::filesystem::path& case_path,
   TwinOutputLog log(out_dir / "predictions.lcmlog");
   try {
     twin::TwinConfig config;
+    config.scalar = press_case.scalar;
     config.estimator = twin::EstimatorConfigFor(options.estimator, press_case.run.end_stroke,
                                                 press_case.press.billet.DieGap());
     result.run = RunReplay(press_case.press, measurements, &log, config);

@@ -50,6 +50,22 @@ using std::pow;
 using std::round;
 using std::sqrt;
 
+// The scalar a press model computes in, as a case chooses it ([solver] scalar): double and float
+// in SI, the fixed-point Fixed in the mm-ms-g units of solver/scalar/model_units.hpp.
+enum class ScalarType : std::uint8_t { kDouble, kFloat, kFixed };
+
+inline const char* ScalarTypeName(ScalarType s) {
+  switch (s) {
+    case ScalarType::kDouble:
+      return "double";
+    case ScalarType::kFloat:
+      return "float";
+    case ScalarType::kFixed:
+      return "fixed";
+  }
+  return "double";
+}
+
 // What a solver needs to know of its scalar beyond arithmetic: whether it is fixed point, and
 // then its sticky overflow status (float and double signal failure by NaN and Inf instead, which
 // the solvers check where they appear). SetQuantity names the phase that is running, so that an

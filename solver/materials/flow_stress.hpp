@@ -22,6 +22,8 @@
 #include <variant>
 #include <vector>
 
+#include "solver/core/types.hpp"
+
 namespace forgetwin::solver {
 
 // Flow stress and its partial derivatives at one state.
@@ -507,6 +509,10 @@ template <typename S>
 struct TabulatedLnZFlowParams {
   TabulatedFlowParams<S> table;  // the grid; see TabulatedFlowParams
   SellarsTegartParams<S> law;    // Q(eps) for the shift and the rate dependence beyond the rates
+  // The floor of the caller's rate when above law.rate_min, 1/s (0: law.rate_min alone). The
+  // fixed-point conversion raises it (solver/scalar/model_units.cpp): the rows of cooler nodes
+  // are read at the rate times e^{shift}, which at law.rate_min rounds to 0 in Q31.32.
+  S rate_min{};
 };
 
 namespace detail {
@@ -563,8 +569,9 @@ FlowStressSlopes<S> FlowStressAndSlopes(const TabulatedLnZFlowParams<S>& p, S pl
                                         S plastic_rate, S temperature) {
   using std::exp;
   const TabulatedFlowParams<S>& t = p.table;
-  const bool rate_floored = plastic_rate < p.law.rate_min;
-  const S rate = rate_floored ? p.law.rate_min : plastic_rate;
+  const S floor = p.rate_min > p.law.rate_min ? p.rate_min : p.law.rate_min;
+  const bool rate_floored = plastic_rate < floor;
+  const S rate = rate_floored ? floor : plastic_rate;
   const detail::AxisBracket<S> e = detail::LinearBracket(t.strains, plastic_strain);
   const detail::AxisBracket<S> b = detail::LinearBracket(t.temperatures, temperature);
   S q{}, dq{};
@@ -574,7 +581,15 @@ FlowStressSlopes<S> FlowStressAndSlopes(const TabulatedLnZFlowParams<S>& p, S pl
   // and rate (the shifted rate moves with Q(eps)).
   const auto row = [&](std::size_t i) {
     const S distance = inverse_t - S(1) / t.temperatures[i];  // 1/K, 1/T - 1/T_i
-    const S shift = q * distance / GasConstant<S>();          // 1, ln(r_i / rate)
+    S shift = q * distance / GasConstant<S>();                // 1, ln(r_i / rate)
+    if constexpr (ScalarTraits<S>::kFixedPoint) {
+      // Far below the table's temperatures (the solver's set-up evaluates the law at 293 K,
+      // before the press model sets the billet's temperature) e^shift reaches 1e13: held at
+      // e^20 = 5e8 so that the row's rate stays inside the Q31.32 range. No forging
+      // temperature comes near: with Q = 150 kJ/mol a shift of 20 from the 7075 table's coolest
+      // node (573 K) is 350 K.
+      if (shift > S(20)) shift = S(20);
+    }
     const detail::RowReading<S> r = detail::ReadLnZRow(p, i, rate * exp(shift), e, plastic_strain);
     return detail::RowReading<S>{
         r.value, r.d_strain + r.d_ln_rate * dq * distance / GasConstant<S>(), r.d_ln_rate};

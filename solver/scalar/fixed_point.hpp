@@ -24,7 +24,7 @@
 // Units. One Q format has to hold every quantity of a press case, and SI does not fit (E = 7e10
 // Pa needs 37 integer bits while a particle volume of 1e-9 m^3 needs 50 fraction bits), so the
 // fixed-point solver runs in the mm-ms-g system, where force is the newton, stress the MPa and
-// energy the mJ. The boundary (solver/scalar/fixed_units.hpp) converts SI doubles in and out;
+// energy the mJ. The boundary (solver/scalar/model_units.hpp) converts SI doubles in and out;
 // molar energies stay J/mol (only Q / (R T) appears). Ranges of the press cases (4-32 across,
 // 12.7 x 25.4 mm billets, mass scaling to 1000 x the ram speed) against the format:
 //

@@ -11,6 +11,7 @@
 
 #include <toml++/toml.h>
 
+#include "solver/scalar/model_units.hpp"
 #include "solver/sim/material_toml.hpp"
 
 namespace forgetwin::sim {
@@ -344,6 +345,33 @@ void ReadMaterial(const Section& s, const CaseText& file, const std::filesystem:
   }
 }
 
+// [solver] scalar: "double" (the default), "float" or "fixed".
+solver::ScalarType ReadScalar(const Section& s) {
+  const std::string name = s.Choice("scalar", {"double", "float", "fixed"}).value_or("double");
+  if (name == "float") return solver::ScalarType::kFloat;
+  if (name == "fixed") return solver::ScalarType::kFixed;
+  return solver::ScalarType::kDouble;
+}
+
+// The case in its scalar: what that scalar's model does not run (heat or the implicit
+// integrator in fixed point, ...) or a value outside its range is a CaseError at the scalar key.
+void CheckScalar(const Case& c, const std::string& scalar_at) {
+  try {
+    switch (c.scalar) {
+      case solver::ScalarType::kFloat:
+        (void)solver::model_units::ToModelUnits<float>(c.press);
+        break;
+      case solver::ScalarType::kFixed:
+        (void)solver::model_units::ToModelUnits<solver::Fixed>(c.press);
+        break;
+      case solver::ScalarType::kDouble:
+        break;
+    }
+  } catch (const std::invalid_argument& e) {
+    throw CaseError(scalar_at + e.what());  // the text names solver.scalar and the key
+  }
+}
+
 // [solver]. The updated-Lagrangian formulation (solver/explicit/ulsph.hpp) has its own keys and no
 // hourglass control; each formulation rejects the other's keys (they would have no effect), and
 // the updated-Lagrangian one the billets and dies it does not support, at the formulation key.
@@ -582,14 +610,17 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                        {"density_kg_per_m3", "youngs_modulus_GPa", "poisson_ratio", "material_file",
                         "flow_law", "flow_stress_band", "elastic_law"}),
                file, base_dir, c);
+  std::string scalar_at;  // where [solver] scalar stands, for its errors
   if (const toml::table* t = TableOf(root, "solver", false, file)) {
-    ReadSolver(
-        Section(*t, "solver", file,
-                {"formulation", "integration", "max_increment_percent", "extrapolate_below_percent",
-                 "kernel", "h_over_dx", "cfl", "hourglass_coefficient", "viscosity_linear",
-                 "viscosity_quadratic", "min_jacobian", "max_jacobian", "wave_speed_over_ram_speed",
-                 "artificial_stress", "neighbour_capacity_factor", "cell_capacity_factor"}),
-        c.press);
+    const Section s(*t, "solver", file,
+                    {"scalar", "formulation", "integration", "max_increment_percent",
+                     "extrapolate_below_percent", "kernel", "h_over_dx", "cfl",
+                     "hourglass_coefficient", "viscosity_linear", "viscosity_quadratic",
+                     "min_jacobian", "max_jacobian", "wave_speed_over_ram_speed",
+                     "artificial_stress", "neighbour_capacity_factor", "cell_capacity_factor"});
+    ReadSolver(s, c.press);
+    c.scalar = ReadScalar(s);
+    if (const toml::node* n = s.Node("scalar")) scalar_at = At(file.name, n->source());
   }
   if (const toml::table* t = TableOf(root, "thermal", false, file)) {
     if (c.press.formulation == solver::Formulation::kUpdatedLagrangian) {
@@ -609,6 +640,7 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                    "output_interval_s", "snapshot_interval_s"}),
           c.press.billet.DieGap(), c.run);
   c.press.max_ram_speed = c.run.ram_speed;
+  CheckScalar(c, scalar_at);
   return c;
 }
 

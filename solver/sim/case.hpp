@@ -34,6 +34,10 @@
 //   (solver/explicit/ulsph.hpp),
 //                                    #   3-D billets (not quarter-3d), contact = "penalty" and no
 //                                    #   [thermal] table only
+//   scalar = "double"                # or "float" (single precision, SI) or "fixed" (Q31.32 in
+//                                    #   mm-ms-g, solver/scalar/fixed_point.hpp: the same bits
+//                                    #   on every compiler and CPU; explicit, total-Lagrangian,
+//                                    #   no [thermal] table); "float": explicit only
 //   integration = "explicit"        # or "implicit-quasi-static" (solver/implicit/): static
 //                                    #   equilibrium per increment of die travel, no mass
 //                                    #   scaling; total-lagrangian, symmetry-plane dies only
@@ -101,6 +105,9 @@ struct Case {
   std::filesystem::path source;           // the case file
   std::filesystem::path material_source;  // the file that gave the flow law (empty if elastic)
   solver::PressConfig<double> press;      // max_ram_speed is set to run.ram_speed
+  // The scalar the press model computes in ([solver] scalar); `press` stays in SI doubles, the
+  // model converts it (solver/scalar/model_units.hpp).
+  solver::ScalarType scalar = solver::ScalarType::kDouble;
   RunSettings run;
   // The flow law's 1-sigma band, when its material block has one (the replay report draws it;
   // the solver does not use it).

@@ -73,10 +73,10 @@ class Progress {
 
 void PrintSummary(const Case& c, const RunSummary& s, const std::filesystem::path& out,
                   double wall_s) {
-  std::printf("case %s: %s billet, %s, %zu particles, time step %.4g s, mass scaling %.4g\n",
+  std::printf("case %s: %s billet, %s, %s, %zu particles, time step %.4g s, mass scaling %.4g\n",
               c.name.c_str(), std::string(BilletModelName(c.press.billet.model)).c_str(),
-              std::string(FormulationName(s.formulation)).c_str(), s.particles, s.time_step,
-              s.mass_scaling);
+              std::string(FormulationName(s.formulation)).c_str(), solver::ScalarTypeName(c.scalar),
+              s.particles, s.time_step, s.mass_scaling);
   if (s.reached_half_height) {
     std::printf("load at 50 %% height reduction: %.4f kN\n", s.load_at_half_height * 1e-3);
   } else {

@@ -7,7 +7,10 @@
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
+
+#include "solver/scalar/model_units.hpp"
 
 namespace forgetwin::sim {
 namespace {
@@ -75,24 +78,56 @@ class Schedule {
   double end_, half_, tolerance_;
 };
 
-void Track(const solver::NeighbourhoodMetrics<double>& m, RunSummary& summary) {
-  summary.max_neighbour_ratio = std::max(summary.max_neighbour_ratio, m.max_nearest_ratio);
-  summary.min_neighbour_ratio = std::min(summary.min_neighbour_ratio, m.min_nearest_ratio);
-  summary.max_bond_stretch = std::max(summary.max_bond_stretch, m.max_bond_stretch);
+template <typename S>
+void Track(const solver::NeighbourhoodMetrics<S>& m, RunSummary& summary) {
+  summary.max_neighbour_ratio =
+      std::max(summary.max_neighbour_ratio, static_cast<double>(m.max_nearest_ratio));
+  summary.min_neighbour_ratio =
+      std::min(summary.min_neighbour_ratio, static_cast<double>(m.min_nearest_ratio));
+  summary.max_bond_stretch =
+      std::max(summary.max_bond_stretch, static_cast<double>(m.max_bond_stretch));
   summary.particles_lost_half = std::max(summary.particles_lost_half, m.particles_lost_half);
+}
+
+// A press model in its scalar S, with SI at the boundary (solver/scalar/model_units.hpp).
+template <typename Model>
+struct ScalarOf;
+template <typename S, int Dim, typename Solver>
+struct ScalarOf<solver::PressModel<S, Dim, Solver>> {
+  using type = S;
+};
+
+template <typename S>
+solver::PressConfig<S> ConfigIn(const solver::PressConfig<double>& press) {
+  if constexpr (std::is_same_v<S, double>) {
+    return press;
+  } else {
+    return solver::model_units::ToModelUnits<S>(press);
+  }
+}
+
+template <typename S>
+solver::PressOutputs<double> OutputsSi(const solver::PressOutputs<S>& outputs) {
+  if constexpr (std::is_same_v<S, double>) {
+    return outputs;
+  } else {
+    return solver::model_units::ToSiUnits(outputs);
+  }
 }
 
 template <typename Model>
 RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
                const ProgressCallback& progress) {
-  Model model(c.press);
+  using S = typename ScalarOf<Model>::type;
+  using U = solver::model_units::UnitsOf<S>;
+  Model model(ConfigIn<S>(c.press));
   std::filesystem::create_directories(out_dir / "particles");
   HistoryWriter history(out_dir / "history.csv");
   PvdCollection pvd;
   RunSummary summary;
   summary.end_time = c.run.end_time();
-  summary.mass_scaling = model.solver().config().mass_scaling;
-  summary.time_step = model.time_step();
+  summary.mass_scaling = static_cast<double>(model.solver().config().mass_scaling);
+  summary.time_step = static_cast<double>(model.time_step()) / U::kTime;
   summary.particles = model.particles().size();
   summary.formulation = Model::kFormulation;
   const double height = c.press.billet.DieGap();
@@ -105,7 +140,7 @@ RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
     pvd.Add(t, std::string("particles/") + name);
     pvd.Write(out_dir / "particles.pvd");
   };
-  summary.last = model.Outputs();
+  summary.last = OutputsSi(model.Outputs());
   summary.max_neighbour_ratio = 0;
   Track(model.Neighbourhood(), summary);
   history.Row(summary.last);
@@ -113,8 +148,8 @@ RunSummary Run(const Case& c, const std::filesystem::path& out_dir,
   double t = 0.0;
   while (!schedule.Done(t)) {
     t = schedule.Next(t);
-    summary.report = model.AdvanceTo(t, schedule.Stroke(t));
-    summary.last = model.Outputs();
+    summary.report = model.AdvanceTo(S(t * U::kTime), S(schedule.Stroke(t) * U::kLength));
+    summary.last = OutputsSi(model.Outputs());
     if (schedule.IsOutput(t)) Track(model.Neighbourhood(), summary);
     const bool failed = summary.report.status != solver::StepStatus::kOk;
     if (failed || schedule.IsOutput(t)) history.Row(summary.last);
@@ -175,21 +210,29 @@ void HistoryWriter::Row(const solver::PressOutputs<double>& o) {
 template <typename Model>
 void WriteSnapshot(const Model& model, const std::filesystem::path& path) {
   constexpr int Dim = Model::kDim;
+  using S = typename ScalarOf<Model>::type;
+  using U = solver::model_units::UnitsOf<S>;
   const auto& st = model.solver().state();
   const auto& X = model.particles().position;
   const std::size_t n = X.size();
+  // SI doubles: lengths and the stress in the model's units (mm and MPa in fixed point).
+  const auto m = [](const solver::Vec<S, Dim>& v) -> solver::Vec<double, Dim> {
+    return v.template cast<double>() / U::kLength;
+  };
   std::vector<std::array<double, 3>> points;
   PointField u{"displacement_m", 3, {}}, v{"velocity_m_per_s", 3, {}};
   PointField eps{"plastic_strain", 1, {}}, temp{"temperature_C", 1, {}};
   PointField vm{"von_mises_MPa", 1, {}};
   points.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
-    points.push_back(To3D<Dim>(st.x[i]));
-    Push(u.values, To3D<Dim>(st.x[i] - X[i]));
-    Push(v.values, To3D<Dim>(st.v[i]));
-    eps.values.push_back(st.plastic[i].plastic_strain);
-    temp.values.push_back(st.temperature[i] - kZeroCelsiusK);
-    vm.values.push_back(VonMises(st.P[i], st.F[i]) * kMpaPerPa);
+    points.push_back(To3D<Dim>(m(st.x[i])));
+    Push(u.values, To3D<Dim>(m(st.x[i]) - m(X[i])));
+    Push(v.values, To3D<Dim>(st.v[i].template cast<double>() / U::kVelocity));
+    eps.values.push_back(static_cast<double>(st.plastic[i].plastic_strain));
+    temp.values.push_back(static_cast<double>(st.temperature[i]) - kZeroCelsiusK);
+    vm.values.push_back(
+        VonMises(st.P[i].template cast<double>() / U::kStress, st.F[i].template cast<double>()) *
+        kMpaPerPa);
   }
   WriteVtu(path, points, {u, v, eps, temp, vm});
 }
@@ -197,9 +240,20 @@ void WriteSnapshot(const Model& model, const std::filesystem::path& path) {
 template void WriteSnapshot(const solver::PressModel<double, 2>&, const std::filesystem::path&);
 template void WriteSnapshot(const solver::PressModel<double, 3>&, const std::filesystem::path&);
 template void WriteSnapshot(const solver::UlsphPressModel<double>&, const std::filesystem::path&);
+template void WriteSnapshot(const solver::PressModel<float, 2>&, const std::filesystem::path&);
+template void WriteSnapshot(const solver::PressModel<float, 3>&, const std::filesystem::path&);
+template void WriteSnapshot(const solver::UlsphPressModel<float>&, const std::filesystem::path&);
+template void WriteSnapshot(const solver::PressModel<solver::Fixed, 2>&,
+                            const std::filesystem::path&);
+template void WriteSnapshot(const solver::PressModel<solver::Fixed, 3>&,
+                            const std::filesystem::path&);
 
-RunSummary RunCase(const Case& c, const std::filesystem::path& out_dir,
-                   const ProgressCallback& progress) {
+namespace {
+
+// The case's model in the scalar S: axisymmetric or 3-D, total- or updated-Lagrangian.
+template <typename S>
+RunSummary RunIn(const Case& c, const std::filesystem::path& out_dir,
+                 const ProgressCallback& progress) {
   const bool axisymmetric = c.press.billet.model == solver::BilletModel::kAxisymmetric;
   if (c.press.formulation == solver::Formulation::kUpdatedLagrangian) {
     if (axisymmetric) {
@@ -207,10 +261,31 @@ RunSummary RunCase(const Case& c, const std::filesystem::path& out_dir,
           "billet.model = \"axisymmetric\" is not supported with solver.formulation = "
           "\"updated-lagrangian\"");
     }
-    return Run<solver::UlsphPressModel<double>>(c, out_dir, progress);
+    if constexpr (std::is_same_v<S, solver::Fixed>) {
+      throw std::invalid_argument(
+          "solver.formulation = \"updated-lagrangian\" is not supported with solver.scalar = "
+          "\"fixed\"");
+    } else {
+      return Run<solver::UlsphPressModel<S>>(c, out_dir, progress);
+    }
   }
-  if (axisymmetric) return Run<solver::PressModel<double, 2>>(c, out_dir, progress);
-  return Run<solver::PressModel<double, 3>>(c, out_dir, progress);
+  if (axisymmetric) return Run<solver::PressModel<S, 2>>(c, out_dir, progress);
+  return Run<solver::PressModel<S, 3>>(c, out_dir, progress);
+}
+
+}  // namespace
+
+RunSummary RunCase(const Case& c, const std::filesystem::path& out_dir,
+                   const ProgressCallback& progress) {
+  switch (c.scalar) {
+    case solver::ScalarType::kFloat:
+      return RunIn<float>(c, out_dir, progress);
+    case solver::ScalarType::kFixed:
+      return RunIn<solver::Fixed>(c, out_dir, progress);
+    case solver::ScalarType::kDouble:
+      break;
+  }
+  return RunIn<double>(c, out_dir, progress);
 }
 
 }  // namespace forgetwin::sim

@@ -35,7 +35,7 @@ namespace {
 
 namespace twin = forgetwin::twin;
 using Clock = std::chrono::steady_clock;
-using Model = twin::TwinCore::Model;
+using Model = forgetwin::solver::PressModel<double, 2>;
 
 const forgetwin::sim::Case& DefaultCase() {
   static const forgetwin::sim::Case c =
@@ -103,20 +103,20 @@ void BM_TwinCycle(benchmark::State& state) {
     const char* channel = node->channels().measurement.c_str();
     for (std::size_t i = 0; i < input.size(); ++i) {
       lcm_publish(lcm, channel, bytes[i].data(), static_cast<unsigned int>(bytes[i].size()));
-      const std::int64_t steps_before = core->model().solver().state().steps;
+      const std::int64_t steps_before = core->model().steps();
       const auto t0 = Clock::now();
       const double c0 = ThreadCpuMicro();
       lcm_handle(lcm);
       const double c1 = ThreadCpuMicro();
       const auto t1 = Clock::now();
       // Replay the twin model's motion on the reference model, timed alone.
-      const auto& st = core->model().solver().state();
-      if (st.steps < steps_before || st.time < reference.solver().state().time) {
+      const twin::TwinModel& st = core->model();
+      if (st.steps() < steps_before || st.time_s() < reference.solver().state().time) {
         reference.Reset(c.press.initial_temperature);
       }
-      const double stroke = core->model().Outputs().stroke;
+      const double stroke = st.Outputs().stroke;
       const double s0 = ThreadCpuMicro();
-      if (st.time > reference.solver().state().time) reference.AdvanceTo(st.time, stroke);
+      if (st.time_s() > reference.solver().state().time) reference.AdvanceTo(st.time_s(), stroke);
       const double s1 = ThreadCpuMicro();
       cycle[i] = Micro(t1 - t0);
       cpu[i] = c1 - c0;
@@ -155,9 +155,8 @@ const forgetwin::sim::Case& TwinCase() {
 // heat) on the shared 673 K log, with the estimator off (0) or on (1, its defaults: issue 14).
 // The same counters as BM_TwinCycle for TwinCore::Process (no LCM), and rtf_cpu = press time /
 // summed CPU time (less sensitive to other processes on a shared machine than rtf).
-void BM_TwinEstimator673K(benchmark::State& state) {
-  const bool estimate = state.range(0) != 0;
-  const forgetwin::sim::Case& c = TwinCase();
+// The shared 673 K log as measurements.
+const std::vector<forgetwin::lcmt_press_measurement>& Log673K() {
   static const std::vector<forgetwin::lcmt_press_measurement> input = [] {
     std::vector<forgetwin::lcmt_press_measurement> out;
     const auto rows = forgetwin::presslog::ReadPressCsv(
@@ -166,9 +165,13 @@ void BM_TwinEstimator673K(benchmark::State& state) {
       out.push_back(twin::ToMeasurement(rows[i], static_cast<std::int64_t>(i)));
     return out;
   }();
-  twin::TwinConfig config;
-  config.estimator =
-      twin::EstimatorConfigFor({.enabled = estimate}, c.run.end_stroke, c.press.billet.DieGap());
+  return input;
+}
+
+// TwinCore::Process over the 673 K log, timed per cycle: the counters of BM_TwinEstimator673K.
+void TimeTwinOverTheLog(benchmark::State& state, const forgetwin::sim::Case& c,
+                        const twin::TwinConfig& config) {
+  const auto& input = Log673K();
   std::vector<double> cycle(input.size()), cpu(input.size());
   for (auto _ : state) {
     twin::TwinCore core(c.press, config);
@@ -193,7 +196,27 @@ void BM_TwinEstimator673K(benchmark::State& state) {
   state.counters["rtf"] = press_s / wall_s;
   state.counters["rtf_cpu"] = press_s / cpu_s;
 }
+
+void BM_TwinEstimator673K(benchmark::State& state) {
+  const forgetwin::sim::Case& c = TwinCase();
+  twin::TwinConfig config;
+  config.estimator = twin::EstimatorConfigFor({.enabled = state.range(0) != 0}, c.run.end_stroke,
+                                              c.press.billet.DieGap());
+  TimeTwinOverTheLog(state, c, config);
+}
 BENCHMARK(BM_TwinEstimator673K)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The scalars (issue 13): the explicit 4-across 673 K case (cases/axial-673K-2.54mm_s-tabulated
+// .toml, the fixed-point one's) in double (0), float (1) and fixed point (2) on the 673 K log.
+void BM_TwinScalar673K(benchmark::State& state) {
+  static const forgetwin::sim::Case c =
+      forgetwin::sim::ReadCase(FORGETWIN_SOURCE_DIR "/cases/axial-673K-2.54mm_s-tabulated.toml");
+  twin::TwinConfig config;
+  config.scalar = static_cast<forgetwin::solver::ScalarType>(state.range(0));
+  state.SetLabel(forgetwin::solver::ScalarTypeName(config.scalar));
+  TimeTwinOverTheLog(state, c, config);
+}
+BENCHMARK(BM_TwinScalar673K)->Arg(0)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // Bounded cycles (issue 17): the 100 Hz stroke with its clock jumping forward by range(1) ms
 // half-way through the forming (a DAQ pause; 190 ms is just under the validator's hold_s and is

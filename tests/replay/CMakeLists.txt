@@ -27,6 +27,8 @@ add_dependencies(test_cross_validation forge-calibrate)
 # --- forge_replay (replay/forge_replay): the twin replayed over press logs, accuracy, report ---
 forgetwin_add_test(NAME test_forge_replay SOURCES forge_replay_test.cpp
   LIBS ft_replay ft_presslog ft_case forgetwin_strict LABELS verification)
+forgetwin_add_test(NAME test_fixed_golden_replay SOURCES fixed_golden_replay_test.cpp
+  LIBS ft_replay ft_presslog ft_case forgetwin_strict LABELS unit)
 # The estimator on the validation logs (issue 14): the frictionless check (verification) and the
 # issue's targets on every log (EstimatorValidationLong: long).
 forgetwin_add_test(NAME test_estimator_validation SOURCES estimator_validation_test.cpp

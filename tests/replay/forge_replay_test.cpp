@@ -21,11 +21,15 @@
 #include "replay/presslog/csv_reader.hpp"
 #include "replay/presslog/lcm_log.hpp"
 #include "solver/sim/case.hpp"
+#include "tests/replay/replay_test_support.hpp"
 
 namespace forgetwin::replay {
 namespace {
 
 namespace fs = std::filesystem;
+using test::ReadFile;
+using test::Scratch;
+using test::WriteLogPrefix;
 
 const fs::path kSource = FORGETWIN_SOURCE_DIR;
 const fs::path kLogs = kSource / "tests/data/press-logs";
@@ -39,15 +43,6 @@ const fs::path kTabulated673 = kSource / "cases/axial-673K-2.54mm_s-tabulated.to
 const fs::path kTabulated573 = kSource / "cases/axial-573K-25.4mm_s-tabulated.toml";
 const fs::path kGolden = kSource / "tests/golden/replay-673K-first2s-predictions.csv";
 
-// A scratch directory in this build tree, per test.
-fs::path Scratch() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(FORGETWIN_BINARY_DIR) / "tests/replay/scratch" /
-                       (std::string(info->test_suite_name()) + "." + info->name());
-  fs::create_directories(dir);
-  return dir;
-}
-
 ReplayRun Replay(const fs::path& case_path, const fs::path& log) {
   return RunReplay(sim::ReadCase(case_path).press, ReadMeasurements(log));
 }
@@ -59,25 +54,6 @@ void Report(const char* what, const Accuracy& a) {
               static_cast<long long>(a.samples_used));
   ::testing::Test::RecordProperty("mean_abs_rel_error", std::to_string(a.mean_abs_rel_error));
   ::testing::Test::RecordProperty("mean_signed_rel_error", std::to_string(a.mean_signed_rel_error));
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// The comment lines, the header and the rows of `from` with time_s < `end_s`, copied as text.
-void WriteLogPrefix(const fs::path& from, double end_s, const fs::path& to) {
-  std::ifstream in(from);
-  std::ofstream out(to, std::ios::trunc);
-  std::string line;
-  while (std::getline(in, line)) {
-    const bool data = !line.empty() && line[0] != '#' && line.rfind("time_s", 0) != 0;
-    if (data && std::stod(line) >= end_s) break;
-    out << line << '\n';
-  }
 }
 
 // Predicted load by press time (us) for the rows the twin predicted.
@@ -283,6 +259,25 @@ TEST(ReplayGolden, First2sOf673KLogMatchesCommittedPredictions) {
       << "or forge-replay --case " << kCalibrated673.string() << " --log " << prefix.string()
       << " --out DIR && cp DIR/predictions.csv " << kGolden.string()
       << "\nand commit it with the change; then `git diff` shows the numbers that moved.";
+}
+
+// Issue 13: the 673 K log replayed with the default material in fixed point and in float: the
+// mean load error within 0.3 percentage points of double's (measured: double 0.71 %, fixed and
+// float within 0.001 points of it; the printout has the figures).
+TEST(ReplayScalar, FixedAndFloatMeanLoadErrorWithinAThirdOfAPointOfDoubleOn673KLog) {
+  const sim::Case c = sim::ReadCase(kTabulated673);
+  const std::vector<lcmt_press_measurement> log = ReadMeasurements(kLog673);
+  const Accuracy reference = ComputeAccuracy(RunReplay(c.press, log));
+  Report("673 K, tabulated, double", reference);
+  for (const solver::ScalarType scalar : {solver::ScalarType::kFixed, solver::ScalarType::kFloat}) {
+    twin::TwinConfig config;
+    config.scalar = scalar;
+    const Accuracy a = ComputeAccuracy(RunReplay(c.press, log, nullptr, config));
+    Report((std::string("673 K, tabulated, ") + solver::ScalarTypeName(scalar)).c_str(), a);
+    EXPECT_EQ(a.samples_used, reference.samples_used) << solver::ScalarTypeName(scalar);
+    EXPECT_NEAR(a.mean_abs_rel_error, reference.mean_abs_rel_error, 0.003)
+        << solver::ScalarTypeName(scalar);
+  }
 }
 
 }  // namespace

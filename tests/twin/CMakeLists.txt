@@ -14,6 +14,8 @@ forgetwin_add_test(NAME test_twin_core SOURCES twin_core_test.cpp
   LIBS ${TWIN_TEST_LIBS} LABELS unit)
 forgetwin_add_test(NAME test_twin_estimator SOURCES estimator_test.cpp
   LIBS ${TWIN_TEST_LIBS} LABELS unit)
+forgetwin_add_test(NAME test_twin_model SOURCES twin_model_test.cpp
+  LIBS ${TWIN_TEST_LIBS} LABELS unit)
 forgetwin_add_test(NAME test_twin_node SOURCES twin_node_test.cpp
   LIBS ft_twin_node ${TWIN_TEST_LIBS} LABELS unit)
 # Makes its own private network namespace for udpm (skips where it cannot).

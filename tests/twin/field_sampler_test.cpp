@@ -15,17 +15,20 @@
 namespace forgetwin::twin {
 namespace {
 
-using Model = FieldSampler::Model;
+// The twin's double model, as TwinCore builds it by default.
+std::unique_ptr<TwinModel> DoubleModel(const solver::PressConfig<double>& press) {
+  return MakeTwinModel(press, solver::ScalarType::kDouble);
+}
 
 // At rest the billet fills r <= R0, 0 <= z <= H0: with the default grid (r to 2 R0) the points
 // with r <= R0 (within 1e-9 m) are finite, at the billet's temperature, with no plastic strain;
 // the others are NaN.
 TEST(FieldSampler, ReferenceBilletFillsItsCylinderAndNothingElse) {
   const auto& press = test::TestCase().press;
-  Model model(press);
-  FieldSampler sampler(FieldConfig{}, model);
+  const auto model = DoubleModel(press);
+  FieldSampler sampler(FieldConfig{}, *model);
   auto field = std::make_unique<lcmt_twin_field>();
-  sampler.Sample(model, *field);
+  sampler.Sample(*model, *field);
   ASSERT_EQ(field->nr, 32);
   ASSERT_EQ(field->nz, 64);
   EXPECT_DOUBLE_EQ(field->dr_m, 2 * press.billet.radius / 31);
@@ -49,14 +52,14 @@ TEST(FieldSampler, ReferenceBilletFillsItsCylinderAndNothingElse) {
 // H0 / 2 + one grid spacing) is inside the billet, and the bulged billet reaches beyond R0.
 TEST(FieldSampler, CompressedBilletShowsItsNewOutline) {
   const auto& press = test::TestCase().press;
-  Model model(press);
+  const auto model = DoubleModel(press);
   const double H0 = press.billet.height;
   const double speed = press.max_ram_speed;
   for (int k = 1; k <= 50; ++k)
-    model.AdvanceTo(0.1 * k * (0.5 * H0 / speed) / 5.0, 0.01 * k * H0);
-  FieldSampler sampler(FieldConfig{}, model);
+    model->AdvanceTo(0.1 * k * (0.5 * H0 / speed) / 5.0, 0.01 * k * H0);
+  FieldSampler sampler(FieldConfig{}, *model);
   auto field = std::make_unique<lcmt_twin_field>();
-  sampler.Sample(model, *field);
+  sampler.Sample(*model, *field);
   bool above = false, beyond = false;
   for (int i = 0; i < field->nr; ++i) {
     for (int j = 0; j < field->nz; ++j) {
@@ -123,17 +126,17 @@ TEST(FieldSampler, EveryPointInsideTheBilletHoldsAValueOnTheImplicitModel) {
 }
 
 TEST(FieldSampler, SamplingAllocatesNothing) {
-  Model model(test::TestCase().press);
-  FieldSampler sampler(FieldConfig{}, model);
+  const auto model = DoubleModel(test::TestCase().press);
+  FieldSampler sampler(FieldConfig{}, *model);
   auto field = std::make_unique<lcmt_twin_field>();
-  EXPECT_NO_HEAP_ALLOCATION(sampler.Sample(model, *field));
+  EXPECT_NO_HEAP_ALLOCATION(sampler.Sample(*model, *field));
 }
 
 TEST(FieldSampler, GridLargerThanTheMessageIsRejected) {
-  Model model(test::TestCase().press);
+  const auto model = DoubleModel(test::TestCase().press);
   FieldConfig c;
   c.nz = 65;
-  EXPECT_THROW(FieldSampler(c, model), std::invalid_argument);
+  EXPECT_THROW(FieldSampler(c, *model), std::invalid_argument);
 }
 
 }  // namespace

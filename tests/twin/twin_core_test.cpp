@@ -160,14 +160,14 @@ TEST(TwinCore, RejectedSampleDoesNotTouchTheModel) {
   for (std::size_t i = 0; i < 100; ++i)
     core->Process(log[i]);  // into forming
   ASSERT_EQ(core->phase(), Phase::kForming);
-  const double time = core->model().solver().state().time;
-  const std::int64_t steps = core->model().solver().state().steps;
+  const double time = core->model().time_s();
+  const std::int64_t steps = core->model().steps();
   M glitch = log[100];
   glitch.ram_position_m += 5e-3;
   EXPECT_FALSE(core->Process(glitch));
   EXPECT_FALSE(core->prediction_ready());
-  EXPECT_EQ(core->model().solver().state().time, time);
-  EXPECT_EQ(core->model().solver().state().steps, steps);
+  EXPECT_EQ(core->model().time_s(), time);
+  EXPECT_EQ(core->model().steps(), steps);
   EXPECT_EQ(core->counts().rejected_glitch, 1);
 }
 

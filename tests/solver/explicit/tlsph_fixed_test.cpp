@@ -1,6 +1,6 @@
 // The total-Lagrangian solver on the fixed-point scalar (issue 13): the oscillating plate's
 // period and the free bar's energy against double, the overflow status, determinism and zero
-// allocation. Fixed runs in the mm-ms-g units of solver/scalar/fixed_units.hpp; double in SI.
+// allocation. Fixed runs in the mm-ms-g units of solver/scalar/model_units.hpp; double in SI.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,24 +8,24 @@
 #include <vector>
 
 #include "solver/explicit/tlsph.hpp"
-#include "solver/scalar/fixed_units.hpp"
+#include "solver/scalar/model_units.hpp"
 #include "tests/support/heap_guard.hpp"
 
 namespace forgetwin::solver {
 namespace {
 
-namespace u = fixed_units;
+namespace u = model_units;
 
 // The unit factors of a scalar: SI for double, mm-ms-g for Fixed.
 template <typename S>
 struct Units {
   static constexpr bool kFixed = ScalarTraits<S>::kFixedPoint;
-  static constexpr double kLength = kFixed ? u::kLength : 1;
-  static constexpr double kTime = kFixed ? u::kTime : 1;
-  static constexpr double kVelocity = kFixed ? u::kVelocity : 1;
-  static constexpr double kStress = kFixed ? u::kStress : 1;
-  static constexpr double kDensity = kFixed ? u::kDensity : 1;
-  static constexpr double kEnergy = kFixed ? u::kEnergy : 1;
+  static constexpr double kLength = kFixed ? u::UnitsOf<Fixed>::kLength : 1;
+  static constexpr double kTime = kFixed ? u::UnitsOf<Fixed>::kTime : 1;
+  static constexpr double kVelocity = kFixed ? u::UnitsOf<Fixed>::kVelocity : 1;
+  static constexpr double kStress = kFixed ? u::UnitsOf<Fixed>::kStress : 1;
+  static constexpr double kDensity = kFixed ? u::UnitsOf<Fixed>::kDensity : 1;
+  static constexpr double kEnergy = kFixed ? u::UnitsOf<Fixed>::kEnergy : 1;
   static S Length(double m) { return S(m * kLength); }
   static double LengthSi(S x) { return static_cast<double>(x) / kLength; }
 };

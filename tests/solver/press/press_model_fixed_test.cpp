@@ -10,13 +10,13 @@
 #include <vector>
 
 #include "solver/press/press_model.hpp"
-#include "solver/scalar/fixed_units.hpp"
+#include "solver/scalar/model_units.hpp"
 #include "tests/support/heap_guard.hpp"
 
 namespace forgetwin::solver {
 namespace {
 
-namespace u = fixed_units;
+namespace u = model_units;
 
 constexpr double kRamSpeed = 2.54e-3, kHeight = 25.4e-3;  // m/s, m
 
@@ -31,13 +31,14 @@ PressConfig<double> SeedAxialTest(int particles_across_radius) {
 
 // Advances a fixed-point model to press time t [s] and stroke [m], given in SI.
 StepReport AdvanceSi(PressModel<Fixed, 2>& press, double t, double stroke) {
-  return press.AdvanceTo(Fixed(t * u::kTime), Fixed(stroke * u::kLength));
+  return press.AdvanceTo(Fixed(t * u::UnitsOf<Fixed>::kTime),
+                         Fixed(stroke * u::UnitsOf<Fixed>::kLength));
 }
 
 TEST(PressModelFixed, TableOneLoadWithinHalfAPercentOfDoubleAt10And30And50Percent) {
   const auto config = SeedAxialTest(4);
   PressModel<double, 2> reference(config);
-  PressModel<Fixed, 2> fixed(u::ToFixedUnits(config));
+  PressModel<Fixed, 2> fixed(u::ToModelUnits<Fixed>(config));
   for (double reduction : {0.1, 0.3, 0.5}) {
     const double t = reduction * kHeight / kRamSpeed, stroke = reduction * kHeight;
     ASSERT_EQ(reference.AdvanceTo(t, stroke).status, StepStatus::kOk);
@@ -53,7 +54,7 @@ TEST(PressModelFixed, TableOneLoadWithinHalfAPercentOfDoubleAt10And30And50Percen
 }
 
 TEST(PressModelFixed, OutputsComeBackInSiAndTheDiesBalance) {
-  PressModel<Fixed, 2> press(u::ToFixedUnits(SeedAxialTest(4)));
+  PressModel<Fixed, 2> press(u::ToModelUnits<Fixed>(SeedAxialTest(4)));
   ASSERT_EQ(AdvanceSi(press, 0.3 * kHeight / kRamSpeed, 0.3 * kHeight).status, StepStatus::kOk);
   const auto out = u::ToSiUnits(press.Outputs());
   EXPECT_NEAR(out.time, 0.3 * kHeight / kRamSpeed, 1e-9);
@@ -71,7 +72,7 @@ std::vector<unsigned char> Bytes(const PressOutputs<Fixed>& o) {
 }
 
 TEST(PressModelFixed, TwoStrokesGiveIdenticalBytesAndTheSecondAllocatesNothing) {
-  PressModel<Fixed, 2> press(u::ToFixedUnits(SeedAxialTest(4)));
+  PressModel<Fixed, 2> press(u::ToModelUnits<Fixed>(SeedAxialTest(4)));
   AdvanceSi(press, 1.0, kRamSpeed * 1.0);
   const auto first = Bytes(press.Outputs());
   {
@@ -85,7 +86,7 @@ TEST(PressModelFixed, TwoStrokesGiveIdenticalBytesAndTheSecondAllocatesNothing) 
 TEST(PressModelFixed, RejectsWhatTheFixedPointModelDoesNotRunNamingTheKey) {
   auto expect_rejected = [](PressConfig<double> c, const std::string& key) {
     try {
-      (void)u::ToFixedUnits(c);
+      (void)u::ToModelUnits<Fixed>(c);
       FAIL() << "expected std::invalid_argument for " << key;
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();

@@ -1,5 +1,5 @@
 // The flow laws in fixed point (issue 13): the committed 7075 laws and the seed's Table 1,
-// converted to the mm-ms-g units by solver/scalar/fixed_units.hpp, give the double stress and
+// converted to the mm-ms-g units by solver/scalar/model_units.hpp, give the double stress and
 // slopes over the hot-forging range.
 #include <gtest/gtest.h>
 
@@ -7,14 +7,14 @@
 #include <string>
 
 #include "solver/materials/flow_stress.hpp"
-#include "solver/scalar/fixed_units.hpp"
+#include "solver/scalar/model_units.hpp"
 #include "solver/sim/material_toml.hpp"
 
 namespace forgetwin::solver {
 namespace {
 
-using fixed_units::kRate;
-using fixed_units::kStress;
+constexpr double kRate = model_units::UnitsOf<Fixed>::kRate;
+constexpr double kStress = model_units::UnitsOf<Fixed>::kStress;
 
 struct Worst {
   double stress = 0, strain_slope = 0;
@@ -26,7 +26,7 @@ struct Worst {
 // strains 0.01..1.2, rates 0.01..10 /s (the press cases run at 0.1 and 1 /s; slower rates are
 // resolved more coarsely in 1/ms: 2.3e-10 /ms is 2e-5 of 0.01 /s) and 573..773 K.
 Worst CompareOverTheForgingRange(const FlowLaw<double>& law) {
-  const FlowLaw<Fixed> fixed = fixed_units::ToFixedUnits(law);
+  const FlowLaw<Fixed> fixed = model_units::ToModelUnits<Fixed>(law);
   Worst w;
   // Strains between the tables' nodes (on a node the slope is that of the cell above, and a
   // strain rounded to the other side of it takes the other cell's).
@@ -75,7 +75,7 @@ TEST(FixedFlowLaws, ConversionRejectsAValueOutOfRangeNamingIt) {
   JohnsonCookParams<double> p = SeedTable1JohnsonCook<double>();
   p.A = 5e15;  // Pa: 5e9 MPa
   try {
-    (void)fixed_units::ToFixedUnits(FlowLaw<double>(p));
+    (void)model_units::ToModelUnits<Fixed>(FlowLaw<double>(p));
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("flow_law.A_MPa (Johnson-Cook)"), std::string::npos)

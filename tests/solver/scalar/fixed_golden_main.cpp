@@ -27,7 +27,7 @@
 namespace forgetwin::solver {
 namespace {
 
-// Unit factors SI -> the scalar's units: mm-ms-g for Fixed (solver/scalar/fixed_units.hpp).
+// Unit factors SI -> the scalar's units: mm-ms-g for Fixed (solver/scalar/model_units.hpp).
 template <typename S>
 struct Units {
   static constexpr bool kFixed = ScalarTraits<S>::kFixedPoint;

@@ -402,5 +402,45 @@ TEST(ReadCase, ImplicitIntegrationIsReadAndItsKeysAreChecked) {
   EXPECT_NE(bad.find("solver.integration"), std::string::npos) << bad;
 }
 
+// [solver] scalar (issue 13): double by default, "float" and "fixed" read; a name that is none of
+// them is refused at the key.
+TEST(ReadCase, ScalarIsReadAndDoubleByDefault) {
+  EXPECT_EQ(ParseCase(kGood, "case.toml", kCases).scalar, solver::ScalarType::kDouble);
+  EXPECT_EQ(ParseCase(kGood + "[solver]\nscalar = \"float\"\n", "case.toml", kCases).scalar,
+            solver::ScalarType::kFloat);
+  EXPECT_EQ(ParseCase(kGood + "[solver]\nscalar = \"fixed\"\n", "case.toml", kCases).scalar,
+            solver::ScalarType::kFixed);
+  const std::string bad = ErrorOf(kGood + "[solver]\nscalar = \"int\"\n");
+  EXPECT_NE(bad.find("case.toml:16:10: solver.scalar = \"int\""), std::string::npos) << bad;
+}
+
+// What the fixed-point model does not run is refused at start-up where the scalar is chosen,
+// naming the key that asks for it.
+TEST(ReadCase, FixedScalarRefusesHeatAndTheImplicitIntegratorAtTheScalarKey) {
+  const std::string heat = ErrorOf(kGood +
+                                   "[solver]\nscalar = \"fixed\"\n"
+                                   "[thermal]\nconductivity_W_per_m_K = 150.0\n"
+                                   "specific_heat_J_per_kg_K = 960.0\n");
+  EXPECT_NE(heat.find("case.toml:16:10: press: heat (the [thermal] table) is not supported with "
+                      "solver.scalar = \"fixed\""),
+            std::string::npos)
+      << heat;
+  const std::string implicit =
+      ErrorOf(kGood + "[solver]\nscalar = \"float\"\nintegration = \"implicit-quasi-static\"\n");
+  EXPECT_NE(implicit.find("solver.integration = \"implicit-quasi-static\" is not supported with "
+                          "solver.scalar = \"float\""),
+            std::string::npos)
+      << implicit;
+}
+
+// A value the Q31.32 range cannot hold in mm-ms-g is refused naming its key.
+TEST(ReadCase, FixedScalarRefusesAValueOutsideItsRange) {
+  const std::string big =
+      ErrorOf(Replace(kGood, "youngs_modulus_GPa = 70.0", "youngs_modulus_GPa = 2000000.0") +
+              "[solver]\nscalar = \"fixed\"\n");
+  EXPECT_NE(big.find("material.youngs_modulus_GPa"), std::string::npos) << big;
+  EXPECT_NE(big.find("outside the range"), std::string::npos) << big;
+}
+
 }  // namespace
 }  // namespace forgetwin::sim

@@ -113,6 +113,39 @@ TEST(ForgeSim, TinyCaseWritesHistoryAndSnapshotsAndExitsZero) {
   EXPECT_NE(stdout_text.find("real-time factor"), std::string::npos) << stdout_text;
 }
 
+// [solver] scalar = "fixed" and "float" (issue 13): forge-sim runs the same case in the other
+// scalar, says which, and writes the same history in SI within 0.5 % of the double run's load
+// at every row past the first 0.1 s, and its snapshots.
+TEST(ForgeSim, FixedAndFloatScalarsRunTheCaseAndFollowDouble) {
+  const fs::path dir = TempDir();
+  std::ofstream(dir / "double.toml") << kTinyCase;
+  ASSERT_EQ(
+      RunForgeSim((dir / "double.toml").string() + " --out " + (dir / "double").string(), dir), 0)
+      << Read(dir / "stderr.txt");
+  std::string header;
+  const auto reference = Rows(Read(dir / "double/history.csv"), header);
+  for (const std::string scalar : {"fixed", "float"}) {
+    std::ofstream(dir / (scalar + ".toml"))
+        << kTinyCase << "[solver]\nscalar = \"" << scalar << "\"\n";
+    ASSERT_EQ(
+        RunForgeSim((dir / (scalar + ".toml")).string() + " --out " + (dir / scalar).string(), dir),
+        0)
+        << Read(dir / "stderr.txt");
+    EXPECT_NE(Read(dir / "stdout.txt").find("total-lagrangian, " + scalar + ", "),
+              std::string::npos)
+        << Read(dir / "stdout.txt");
+    const auto rows = Rows(Read(dir / scalar / "history.csv"), header);
+    ASSERT_EQ(rows.size(), reference.size()) << scalar;
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+      // time_s: float's clock is the sum of its steps in 24 bits (5e-6 s after 1 s).
+      EXPECT_NEAR(rows[r][0], reference[r][0], scalar == "float" ? 1e-5 : 1e-9)
+          << scalar << " row " << r;
+      EXPECT_NEAR(rows[r][2] / reference[r][2], 1.0, 0.005) << scalar << " row " << r;  // load
+    }
+    EXPECT_TRUE(fs::exists(dir / scalar / "particles" / "000002.vtu")) << scalar;
+  }
+}
+
 TEST(ForgeSim, BadCaseExitsTwoNamingTheKeyAndValue) {
   const fs::path dir = TempDir();
   std::string text = kTinyCase;
@@ -194,7 +227,8 @@ TEST(ForgeSim, UpdatedLagrangianLateralCaseRunsAndSaysSo) {
   ASSERT_EQ(RunForgeSim((dir / "ul.toml").string() + " --out " + (dir / "out").string(), dir), 0)
       << Read(dir / "stderr.txt");
   const std::string out = Read(dir / "stdout.txt");
-  EXPECT_NE(out.find("lateral-3d billet, updated-lagrangian, 192 particles"), std::string::npos)
+  EXPECT_NE(out.find("lateral-3d billet, updated-lagrangian, double, 192 particles"),
+            std::string::npos)
       << out;
   std::string header;
   const auto rows = Rows(Read(dir / "out" / "history.csv"), header);
