@@ -202,6 +202,20 @@ void Estimator::ResetCampaign() {
   estimate_.campaign_strokes = 0;
 }
 
+void Estimator::SaveCampaign(double* log_weights, int& strokes, bool& started) const {
+  for (std::size_t k = 0; k < nodes_.size(); ++k)
+    log_weights[k] = nodes_[k].log_weight;
+  strokes = estimate_.campaign_strokes;
+  started = started_;
+}
+
+void Estimator::RestoreCampaign(const double* log_weights, int strokes, bool started) {
+  for (std::size_t k = 0; k < nodes_.size(); ++k)
+    nodes_[k].log_weight = log_weights[k];
+  estimate_.campaign_strokes = strokes;
+  started_ = started;
+}
+
 // The campaign's forgetting rule on mu's marginal: blurred by a Gaussian walk, the prior mixed
 // in (into mu_blurred_, normalised).
 void Estimator::BeginStroke(double billet_thermocouple_K) {

@@ -158,6 +158,13 @@ class Estimator {
   const Estimate& Observe(double measured_load_N, bool forming);
   // mu's prior again (a new campaign).
   void ResetCampaign();
+  // What a restart carries over (twin/checkpoint.hpp): the posterior grid's log weights (the
+  // next BeginStroke marginalises them into mu's carried weights; campaign_size() values),
+  // whether a stroke has begun, and the campaign's strokes. The rest is rebuilt by re-feeding
+  // the stroke. Allocation-free.
+  std::size_t campaign_size() const { return nodes_.size(); }
+  void SaveCampaign(double* log_weights, int& strokes, bool& started) const;
+  void RestoreCampaign(const double* log_weights, int strokes, bool started);
 
   const Estimate& estimate() const { return estimate_; }
   const EstimatorConfig& config() const { return config_; }

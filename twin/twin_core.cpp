@@ -320,6 +320,8 @@ void TwinCore::AbandonStroke(const char* why) {
 // The next billet: the model back to its reference state, at a billet temperature [K].
 void TwinCore::ResetModel(double billet_temperature_K) {
   model_.Reset(billet_temperature_K);
+  reset_temperature_K_ = billet_temperature_K;
+  ++model_resets_;
   model_failed_ = false;
   die_position_m_ = 0;
   untracked_reported_ = false;
@@ -561,6 +563,78 @@ void TwinCore::SetError(ErrorKind kind, const char* format, ...) {
                      : kind == ErrorKind::kAlarm  ? static_cast<int>(reported_alarms_)
                                                   : 0;
   error_code_ = 16 * static_cast<int>(kind) + reason;
+}
+
+TwinCore::LightState TwinCore::light_state() const {
+  return LightState{.validator = validator_,
+                    .filter = filter_,
+                    .tracker = tracker_,
+                    .status = status_,
+                    .reported_alarms = reported_alarms_,
+                    .anchor_utime = anchor_utime_,
+                    .previous_utime = previous_utime_,
+                    .next_status_utime = next_status_utime_,
+                    .next_field_utime = next_field_utime_,
+                    .anchor_offset_s = anchor_offset_s_,
+                    .regular_interval_s = regular_interval_s_,
+                    .die_position_m = die_position_m_,
+                    .lag_s = lag_s_,
+                    .has_previous = has_previous_,
+                    .model_failed = model_failed_,
+                    .status_clock = status_clock_,
+                    .field_clock = field_clock_,
+                    .untracked_reported = untracked_reported_,
+                    .solver_status = solver_status_,
+                    .published_state = published_state_,
+                    .error_code = error_code_,
+                    .published_error = published_error_,
+                    .last_rejection = last_rejection_,
+                    .reset_temperature_K = reset_temperature_K_,
+                    .model_resets = model_resets_};
+}
+
+void TwinCore::RestoreLightState(const LightState& s, RestoreModel model) {
+  validator_ = s.validator;
+  filter_ = s.filter;
+  tracker_ = s.tracker;
+  status_ = s.status;
+  reported_alarms_ = s.reported_alarms;
+  anchor_utime_ = s.anchor_utime;
+  previous_utime_ = s.previous_utime;
+  next_status_utime_ = s.next_status_utime;
+  next_field_utime_ = s.next_field_utime;
+  anchor_offset_s_ = s.anchor_offset_s;
+  regular_interval_s_ = s.regular_interval_s;
+  die_position_m_ = s.die_position_m;
+  lag_s_ = s.lag_s;
+  has_previous_ = s.has_previous;
+  model_failed_ = s.model_failed;
+  status_clock_ = s.status_clock;
+  field_clock_ = s.field_clock;
+  untracked_reported_ = s.untracked_reported;
+  solver_status_ = s.solver_status;
+  published_state_ = s.published_state;
+  error_code_ = s.error_code;
+  published_error_ = s.published_error;
+  last_rejection_ = s.last_rejection;
+  reset_temperature_K_ = s.reset_temperature_K;
+  model_resets_ = s.model_resets;
+  if (model == RestoreModel::kReset && model_resets_ > 0) model_.Reset(reset_temperature_K_);
+  if (model == RestoreModel::kAbandon) {
+    tracker_.Abandon();
+    untracked_reported_ = true;
+    SetError(ErrorKind::kAbandoned,
+             "resumed without stroke %d's measurements (its journal was full): no prediction "
+             "until the next approach",
+             static_cast<int>(tracker_.stroke()));
+  }
+}
+
+void TwinCore::ReportJournalFull(std::int64_t capacity) {
+  SetError(ErrorKind::kCheckpoint,
+           "restart journal full (%lld messages) in stroke %d: a restart now waits for the next "
+           "stroke",
+           Ll(capacity), static_cast<int>(tracker_.stroke()));
 }
 
 }  // namespace forgetwin::twin

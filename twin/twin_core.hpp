@@ -115,6 +115,7 @@ class TwinCore {
   bool estimate_ready() const { return estimate_ready_; }
   const lcmt_twin_estimate& estimate() const { return estimate_msg_; }
   const Estimator* estimator() const { return estimator_.get(); }
+  Estimator* mutable_estimator() { return estimator_.get(); }  // restart only
   // A new campaign: the estimator forgets the friction it carried over (no-op without one).
   void NewCampaign();
   const lcmt_twin_prediction& prediction() const { return prediction_; }
@@ -129,6 +130,37 @@ class TwinCore {
   const RamEstimate& ram() const { return filter_.last(); }
   // The filter's settings in use (window and time constant resolved from the model).
   const RamFilterConfig& ram_filter_config() const { return filter_.config(); }
+
+  // Restart (issue 17, twin/checkpoint.hpp). Everything of the core but the press model and the
+  // estimator's model copies: those are rebuilt by re-feeding the stroke's measurements through
+  // Process() (the core is deterministic). Trivially copyable: a checkpoint holds its bytes.
+  struct LightState {
+    InputValidator validator;
+    RamFilter filter;
+    StrokeTracker tracker;
+    lcmt_twin_status status;
+    std::int32_t reported_alarms;
+    std::int64_t anchor_utime, previous_utime, next_status_utime, next_field_utime;
+    double anchor_offset_s, regular_interval_s, die_position_m, lag_s;
+    bool has_previous, model_failed, status_clock, field_clock, untracked_reported;
+    std::int8_t solver_status, published_state;
+    int error_code, published_error;
+    Rejection last_rejection;
+    double reset_temperature_K;  // billet temperature of the model's last Reset(), K
+    std::int64_t model_resets;   // Reset()s of the model since start (approach, contact), 1
+  };
+  LightState light_state() const;
+  // How RestoreLightState treats the model.
+  enum class RestoreModel : std::uint8_t {
+    kAsBuilt,  // nothing: the stroke's measurements are re-fed next
+    kReset,    // reset at the state's reset_temperature_K (between strokes: nothing stepped)
+    kAbandon,  // the stroke in progress is abandoned (its measurements were not kept)
+  };
+  // Call on a core just built from the same case and settings, before any Process().
+  void RestoreLightState(const LightState& s, RestoreModel model);
+  // Says in the status that the restart journal is full this stroke (twin/checkpoint.hpp).
+  void ReportJournalFull(std::int64_t capacity);
+  std::int64_t model_resets() const { return model_resets_; }
 
  private:
   enum class ErrorKind : std::uint8_t {
@@ -145,6 +177,7 @@ class TwinCore {
     kStopped,
     kDwell,
     kAbandoned,
+    kCheckpoint,
   };
 
   void BeginCycle();
@@ -207,6 +240,8 @@ class TwinCore {
   int published_error_ = 0;
   Rejection last_rejection_ = Rejection::kNone;
   bool untracked_reported_ = false;
+  double reset_temperature_K_ = 0;  // K
+  std::int64_t model_resets_ = 0;
 };
 
 }  // namespace forgetwin::twin
