@@ -25,7 +25,7 @@ add_library(ft_twin STATIC
 target_include_directories(ft_twin PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ft_twin PUBLIC ft_solver ft_msgs ft_press_sample PRIVATE forgetwin_strict)
 
-add_library(ft_twin_node STATIC twin_node.cpp)
+add_library(ft_twin_node STATIC twin_node.cpp checkpoint.cpp)
 target_link_libraries(ft_twin_node PUBLIC ft_twin ft_channels lcm_transport PRIVATE forgetwin_strict)
 
 add_executable(forge-twin forge_twin_main.cpp)

@@ -16,6 +16,8 @@ forgetwin_add_test(NAME test_twin_estimator SOURCES estimator_test.cpp
   LIBS ${TWIN_TEST_LIBS} LABELS unit)
 forgetwin_add_test(NAME test_twin_node SOURCES twin_node_test.cpp
   LIBS ft_twin_node ${TWIN_TEST_LIBS} LABELS unit)
+forgetwin_add_test(NAME test_twin_checkpoint SOURCES checkpoint_test.cpp
+  LIBS ft_twin_node ${TWIN_TEST_LIBS} LABELS unit)
 # Makes its own private network namespace for udpm (skips where it cannot).
 forgetwin_add_test(NAME test_twin_node_udpm SOURCES twin_node_udpm_test.cpp
   LIBS ft_twin_node ${TWIN_TEST_LIBS} LABELS unit)
