@@ -1,7 +1,8 @@
 // forge-twin: the live digital twin of the press on an LCM bus (issue 6).
 //
 //   forge-twin --case CASE.toml [--lcm-url URL] [--channel-prefix P] [--field-interval S]
-//              [--max-steps-per-sample N]
+//              [--max-steps-per-sample N] [--checkpoint DIR | --resume DIR]
+//              [--checkpoint-interval S] [--checkpoint-journal N]
 //
 // Subscribes to P + "PRESS_MEASUREMENT" and publishes P + "TWIN_PREDICTION" (one per accepted
 // measurement), P + "TWIN_FIELD" (every S seconds of press time) and P + "TWIN_STATUS" (1 Hz of
@@ -9,9 +10,11 @@
 // the core. It only times the cycles, for P + "TWIN_TIMING" once a wall-clock second (how many
 // times faster than the press the twin computes; twin/cycle_timing.hpp).
 // SIGINT / SIGTERM: the cycle in progress finishes, a final status (STOPPED) is published, exit 0.
+// --checkpoint DIR keeps the twin's state in DIR (twin/checkpoint.hpp); --resume DIR starts from
+// it and goes on checkpointing there: a twin killed mid-stroke continues the stroke.
 //
-// Exit status: 0 after a signal; 2 bad arguments, case file, channel prefix or LCM URL (the
-// message names it); 1 if the LCM loop fails.
+// Exit status: 0 after a signal; 2 bad arguments, case file, channel prefix, LCM URL or
+// checkpoint (the message names it and what is wrong); 1 if the LCM loop fails.
 #include <lcm/lcm.h>
 #include <poll.h>
 
@@ -30,6 +33,7 @@
 
 #include "forgetwin/lcmt_twin_timing.hpp"
 #include "solver/sim/case.hpp"
+#include "twin/checkpoint.hpp"
 #include "twin/cycle_timing.hpp"
 #include "twin/estimator_cli.hpp"
 #include "twin/stop_signals.hpp"
@@ -55,7 +59,23 @@ struct Options {
   double field_interval_s = forgetwin::twin::FieldConfig{}.interval_s;
   std::int64_t max_steps_per_sample = 0;
   forgetwin::twin::EstimatorCli estimator;
+  std::string checkpoint_dir, resume_dir;
+  double checkpoint_interval_s = forgetwin::twin::CheckpointConfig{}.interval_s;
+  std::int64_t checkpoint_journal = forgetwin::twin::CheckpointConfig{}.journal_capacity;
 };
+
+// The settings besides the case file that change the twin's results: a checkpoint made with
+// others is refused.
+std::string ResultSettings(const Options& o) {
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "field_interval_s=%.17g max_steps_per_sample=%lld estimate=%d across=%d "
+                "capacity_kN=%.17g forecast_percent=%.17g",
+                o.field_interval_s, static_cast<long long>(o.max_steps_per_sample),
+                o.estimator.enabled ? 1 : 0, o.estimator.particles_across_radius,
+                o.estimator.press_capacity_kN, o.estimator.forecast_reduction_percent);
+  return text;
+}
 
 // Returns the exit status, or -1 when the arguments parsed.
 int ParseArguments(CLI::App& app, Options& o, int argc, char** argv) {
@@ -72,6 +92,26 @@ int ParseArguments(CLI::App& app, Options& o, int argc, char** argv) {
                  "later, reported as lag_s and SOLVER_BEHIND")
       ->capture_default_str();
   forgetwin::twin::AddEstimatorOptions(app, o.estimator);
+  app.add_option("--checkpoint", o.checkpoint_dir,
+                 "directory (created) where the twin keeps its state for a restart: a whole "
+                 "checkpoint at every stroke end and every --checkpoint-interval of press time "
+                 "(temp file, fsync, rename), every message in between appended to a journal "
+                 "tail");
+  app.add_option("--resume", o.resume_dir,
+                 "start from the checkpoint in this directory (same case file and settings) and "
+                 "go on checkpointing there; a stroke in progress continues. A missing, corrupt, "
+                 "truncated or foreign checkpoint: exit 2, the message says what is wrong");
+  app.add_option("--checkpoint-interval", o.checkpoint_interval_s,
+                 "press time between whole checkpoints besides stroke ends, s (0: after every "
+                 "message)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--checkpoint-journal", o.checkpoint_journal,
+                 "messages one stroke's restart journal holds (memory sized at start-up: about 70 "
+                 "bytes each); a longer stroke is not resumed (a restart waits for the next "
+                 "stroke; the status says when the journal fills), messages")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -89,7 +129,8 @@ void PrintSummary(const forgetwin::twin::TwinCore& core, const forgetwin::twin::
       "forge-twin: stopped after %lld messages: accepted %lld; rejected nan %lld, out of range "
       "%lld, time backwards %lld, duplicate %lld, glitch %lld, bad fingerprint %lld; values "
       "dropped from accepted samples: nan %lld, out of range %lld, missing %lld; sequence gaps "
-      "%lld, stale events %lld; strokes %d; publish errors %lld\n",
+      "%lld, stale events %lld; strokes %d; publish errors %lld; lost (sequence numbers never "
+      "received) %lld\n",
       static_cast<long long>(node.messages()), static_cast<long long>(c.accepted),
       static_cast<long long>(c.rejected_nan), static_cast<long long>(c.rejected_out_of_range),
       static_cast<long long>(c.rejected_time_backwards),
@@ -97,7 +138,8 @@ void PrintSummary(const forgetwin::twin::TwinCore& core, const forgetwin::twin::
       static_cast<long long>(c.rejected_bad_fingerprint), static_cast<long long>(c.dropped_nan),
       static_cast<long long>(c.dropped_out_of_range), static_cast<long long>(c.missing_values()),
       static_cast<long long>(c.sequence_gaps), static_cast<long long>(c.stale_events),
-      static_cast<int>(core.status().stroke), static_cast<long long>(node.publish_errors()));
+      static_cast<int>(core.status().stroke), static_cast<long long>(node.publish_errors()),
+      static_cast<long long>(node.lost()));
 }
 
 double SecondsBetween(SteadyClock::time_point a, SteadyClock::time_point b) {
@@ -113,7 +155,8 @@ void PublishTiming(lcm_t* lcm, const std::string& channel,
 
 // Handles messages until a signal; false if LCM fails. The wait for a message (poll on LCM's
 // socket) is outside the timed cycle, so lcmt_twin_timing counts only the twin's own work.
-bool RunLoop(lcm_t* lcm, const forgetwin::twin::TwinCore& core, const std::string& timing_channel) {
+bool RunLoop(lcm_t* lcm, const forgetwin::twin::TwinCore& core,
+             const forgetwin::twin::TwinNode& node, const std::string& timing_channel) {
   forgetwin::twin::CycleTiming timing;
   forgetwin::lcmt_twin_timing message{};
   std::vector<std::uint8_t> buffer(static_cast<std::size_t>(message.getEncodedSize()));
@@ -130,6 +173,7 @@ bool RunLoop(lcm_t* lcm, const forgetwin::twin::TwinCore& core, const std::strin
     const SteadyClock::time_point now = SteadyClock::now();
     if (SecondsBetween(window_start, now) >= kTimingWindowS) {
       timing.Close(SecondsBetween(window_start, now), message);
+      message.measurements_lost = node.lost();
       PublishTiming(lcm, timing_channel, message, buffer);
       window_start = now;
     }
@@ -167,6 +211,46 @@ int main(int argc, char** argv) {
     return kBadInput;
   }
 
+  std::unique_ptr<twin::Checkpointer> checkpointer;
+  if (!o.resume_dir.empty() && !o.checkpoint_dir.empty() && o.resume_dir != o.checkpoint_dir) {
+    std::cerr << "forge-twin: error: --resume " << o.resume_dir << " and --checkpoint "
+              << o.checkpoint_dir
+              << ": a resumed twin checkpoints where it resumed from; give "
+                 "one directory\n";
+    return kBadInput;
+  }
+  if (!o.resume_dir.empty() || !o.checkpoint_dir.empty()) {
+    try {
+      checkpointer = std::make_unique<twin::Checkpointer>(
+          *core, twin::CheckpointConfig{
+                     .directory = o.resume_dir.empty() ? o.checkpoint_dir : o.resume_dir,
+                     .interval_s = o.checkpoint_interval_s,
+                     .journal_capacity = o.checkpoint_journal,
+                     .case_fingerprint = twin::CaseFingerprint(o.case_path, ResultSettings(o)),
+                     .channel = channels.measurement});
+      if (!o.resume_dir.empty()) {
+        const twin::ResumeReport r = checkpointer->Resume(*core);
+        static constexpr const char* kModes[] = {"between strokes", "in a stroke, with its journal",
+                                                 "in a stroke, without its journal (abandoned)"};
+        std::printf(
+            "forge-twin: resumed from %s (generation %lld, %s): %lld journal and %lld tail "
+            "messages re-fed%s%s; stroke %d, accepted %lld, received %lld\n",
+            checkpointer->checkpoint_path().c_str(), static_cast<long long>(r.generation),
+            kModes[r.mode], static_cast<long long>(r.journal), static_cast<long long>(r.tail),
+            r.tail_torn ? "; a torn last tail record ignored" : "",
+            r.tail_foreign ? "; a tail of another checkpoint ignored" : "",
+            static_cast<int>(core->status().stroke),
+            static_cast<long long>(core->counts().accepted),
+            static_cast<long long>(core->counts().received));
+      } else {
+        checkpointer->Write(*core);
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "forge-twin: error: " << e.what() << '\n';
+      return kBadInput;
+    }
+  }
+
   lcm_t* lcm = lcm_create(o.lcm_url.empty() ? nullptr : o.lcm_url.c_str());
   if (lcm == nullptr) {
     std::cerr << "forge-twin: error: cannot open the LCM URL '" << o.lcm_url
@@ -178,6 +262,7 @@ int main(int argc, char** argv) {
   int exit_status = 0;
   {
     twin::TwinNode node(lcm, *core, channels);
+    node.SetCheckpointer(checkpointer.get());
     node.PublishStatus();  // WAITING: the floor sees the twin before the first measurement
     std::printf("forge-twin: listening on %s for %s and %s; publishing %s, %s, %s, %s%s%s\n",
                 o.lcm_url.empty() ? "the default LCM URL" : o.lcm_url.c_str(),
@@ -199,7 +284,7 @@ int main(int argc, char** argv) {
         core->model().is_implicit() ? "implicit, largest increment" : "explicit, time step",
         core->model().time_step(), filter.window_s, filter.position_time_constant_s, filter.hold_s);
     std::fflush(stdout);
-    if (!RunLoop(lcm, *core, channels.timing)) {
+    if (!RunLoop(lcm, *core, node, channels.timing)) {
       std::fprintf(stderr, "forge-twin: error: the LCM loop failed on %s\n", o.lcm_url.c_str());
       exit_status = kLoopFailure;
     }

@@ -1,5 +1,6 @@
 #include "twin/twin_node.hpp"
 
+#include <cstdint>
 #include <stdexcept>
 #include <utility>
 
@@ -66,13 +67,29 @@ void TwinNode::OnMeasurement(const lcm_recv_buf_t* rbuf, const char* channel, vo
 
 void TwinNode::Handle(const lcm_recv_buf_t& rbuf, const char* channel) {
   ++messages_;
+  if (checkpointer_ != nullptr) checkpointer_->Before(core_);
   const int size = static_cast<int>(rbuf.data_size);
   if (incoming_.decode(rbuf.data, 0, size) < 0) {
     core_.ProcessUndecodable(size, channel);
+    if (checkpointer_ != nullptr) checkpointer_->AfterUndecodable(core_, size);
   } else {
+    CountLost(incoming_.sequence);
     core_.Process(incoming_);
+    if (checkpointer_ != nullptr) checkpointer_->AfterMeasurement(core_, incoming_);
   }
   PublishReady();
+}
+
+// Sequence numbers skipped since the last one received (saturating: a source may send any).
+void TwinNode::CountLost(std::int64_t sequence) {
+  std::int64_t skipped = 0;
+  if (has_sequence_ && sequence > last_sequence_ &&
+      !__builtin_sub_overflow(sequence, last_sequence_, &skipped) && skipped > 1 &&
+      __builtin_add_overflow(lost_, skipped - 1, &lost_)) {
+    lost_ = INT64_MAX;
+  }
+  has_sequence_ = true;
+  last_sequence_ = sequence;
 }
 
 void TwinNode::PublishReady() {

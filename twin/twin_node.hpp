@@ -16,6 +16,7 @@
 #include "forgetwin/lcmt_press_measurement.hpp"
 #include "forgetwin/lcmt_twin_command.hpp"
 #include "twin/channels.hpp"
+#include "twin/checkpoint.hpp"
 #include "twin/twin_core.hpp"
 
 namespace forgetwin::twin {
@@ -32,18 +33,26 @@ class TwinNode {
 
   // Publishes the core's current status now (at start-up, and after TwinCore::Stop()).
   void PublishStatus();
+  // Journals every message into `checkpointer` (not owned; null: none) and lets it write
+  // checkpoints (twin/checkpoint.hpp).
+  void SetCheckpointer(Checkpointer* checkpointer) { checkpointer_ = checkpointer; }
 
   const Channels& channels() const { return channels_; }
   std::int64_t messages() const { return messages_; }              // measurements received, 1
   std::int64_t publish_errors() const { return publish_errors_; }  // failed lcm_publish calls, 1
   std::int64_t commands() const { return commands_; }          // commands received and obeyed, 1
   std::int64_t bad_commands() const { return bad_commands_; }  // undecodable or unknown, 1
+  // Measurements the source numbered but the twin never received (sequence numbers skipped:
+  // dropped by LCM's bounded subscription queue when the twin falls behind, or by the network;
+  // a source's restart, its sequence going back, counts none), 1.
+  std::int64_t lost() const { return lost_; }
 
  private:
   static void OnMeasurement(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
   static void OnCommand(const lcm_recv_buf_t* rbuf, const char* channel, void* self);
   void HandleCommand(const lcm_recv_buf_t& rbuf);
   void Handle(const lcm_recv_buf_t& rbuf, const char* channel);
+  void CountLost(std::int64_t sequence);
   void PublishReady();
   template <typename Message>
   void Publish(const std::string& channel, const Message& message,
@@ -60,6 +69,10 @@ class TwinNode {
   std::int64_t commands_ = 0, bad_commands_ = 0;
   std::int64_t messages_ = 0;
   std::int64_t publish_errors_ = 0;
+  Checkpointer* checkpointer_ = nullptr;
+  bool has_sequence_ = false;
+  std::int64_t last_sequence_ = 0;
+  std::int64_t lost_ = 0;
 };
 
 }  // namespace forgetwin::twin

@@ -223,11 +223,13 @@ TEST(TwinTiming, RoundTripIsBitExact) {
   original.compute_s = 0.0123;
   original.max_cycle_s = 0.0009;
   original.real_time_factor = 0.99 / 0.0123;
+  original.measurements_lost = 12'345;
   const auto decoded = DecodeAndCheckReencoding<lcmt_twin_timing>(Encode(original));
   EXPECT_EQ(decoded->utime, original.utime);
   EXPECT_EQ(decoded->cycles, original.cycles);
   EXPECT_EQ(Bits(decoded->real_time_factor), Bits(original.real_time_factor));
-  EXPECT_EQ(lcmt_twin_timing{}.getEncodedSize(), 8 + 2 * 8 + 5 * 8);
+  EXPECT_EQ(decoded->measurements_lost, original.measurements_lost);
+  EXPECT_EQ(lcmt_twin_timing{}.getEncodedSize(), 8 + 3 * 8 + 5 * 8);
 }
 
 // lcm_coretypes.h writes a double through an int64_t pointer: without -fno-strict-aliasing
