@@ -38,6 +38,16 @@ add_test(NAME twin_live_lcm_tools
     ${CMAKE_CURRENT_BINARY_DIR}/live)
 set_tests_properties(twin_live_lcm_tools PROPERTIES
   LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Restart: forge-twin killed with SIGKILL mid-stroke and resumed (issue 17), same namespace rule.
+add_test(NAME twin_restart_sigkill
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/twin_restart_test.sh
+    $<TARGET_FILE:forge-twin> $<TARGET_FILE:forge-log-convert> $<TARGET_FILE:twin_live_check>
+    ${CMAKE_CURRENT_SOURCE_DIR}/data/twin-673K.toml
+    ${PROJECT_SOURCE_DIR}/cases/axial-673K-2.54mm_s-tabulated.toml
+    ${PROJECT_SOURCE_DIR}/tests/data/press-logs/axial-7075-673K-2.54mm_s.csv
+    ${CMAKE_CURRENT_BINARY_DIR}/restart)
+set_tests_properties(twin_restart_sigkill PROPERTIES
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_custom_target(twin_live_test_deps DEPENDS forge-twin forge-log-convert twin_live_check)
 
 # Benchmark (its source sits with the other benchmarks in tests/bench/).

@@ -13,6 +13,9 @@
 //   twin_live_check last-load RECORDED PREDICTION_CHANNEL
 //       prints the predicted load of the last prediction in RECORDED, N, to 17 significant
 //       digits (it reads back as the same double); exit 1 if there is none.
+//   twin_live_check split PRESS_LOG N FIRST SECOND
+//       writes PRESS_LOG's first N events to the LCM log FIRST and the rest to SECOND (the
+//       restart test plays them into a twin killed and resumed in between).
 //   twin_live_check compare CASE PRESS_LOG RECORDED PREDICTION_CHANNEL
 //       replays PRESS_LOG (an LCM log of press measurements) through an in-process TwinCore and
 //       compares its predictions with those on PREDICTION_CHANNEL of RECORDED: exit 0 if they are
@@ -25,7 +28,9 @@
 #include <lcm/lcm.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -132,7 +137,7 @@ int Compare(const std::string& case_path, const std::string& press_log, const st
   const std::vector<Bytes> expected = Replay(case_path, press_log);
   const std::vector<Bytes> live = Events(recorded, channel);
   int differences = 0;
-  double worst_load_difference = 0;
+  double worst_load_difference = 0, worst_relative = 0;
   for (std::size_t i = 0; i < std::min(expected.size(), live.size()); ++i) {
     if (expected[i] == live[i]) continue;
     forgetwin::lcmt_twin_prediction a{}, b{};
@@ -145,12 +150,33 @@ int Compare(const std::string& case_path, const std::string& press_log, const st
     }
     worst_load_difference =
         std::max(worst_load_difference, std::abs(a.predicted_load_N - b.predicted_load_N));
+    if (std::abs(a.predicted_load_N) > 0) {
+      worst_relative = std::max(worst_relative, std::abs(a.predicted_load_N - b.predicted_load_N) /
+                                                    std::abs(a.predicted_load_N));
+    }
   }
   std::printf(
       "twin_live_check: %zu predictions in-process, %zu recorded live, %d differ "
-      "(largest load difference %.3g N)\n",
-      expected.size(), live.size(), differences, worst_load_difference);
+      "(largest load difference %.3g N, relative %.3g)\n",
+      expected.size(), live.size(), differences, worst_load_difference, worst_relative);
   return expected.size() == live.size() && differences == 0 && !expected.empty() ? 0 : 1;
+}
+
+int Split(const std::string& press_log, std::size_t n, const std::string& first,
+          const std::string& second) {
+  lcm::LogFile in(press_log, "r"), a(first, "w"), b(second, "w");
+  if (!in.good() || !a.good() || !b.good()) {
+    std::fprintf(stderr, "twin_live_check: cannot open %s, %s or %s\n", press_log.c_str(),
+                 first.c_str(), second.c_str());
+    return 1;
+  }
+  std::size_t i = 0;
+  while (const lcm::LogEvent* e = in.readNextEvent()) {
+    lcm::LogEvent copy = *e;
+    (i++ < n ? a : b).writeEvent(&copy);
+  }
+  std::printf("twin_live_check: %zu events, %zu in %s\n", i, std::min(i, n), first.c_str());
+  return i > n ? 0 : 1;
 }
 
 int LastLoad(const std::string& recorded, const std::string& channel) {
@@ -195,6 +221,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (mode == "last-load" && argc == 4) return LastLoad(argv[2], argv[3]);
+    if (mode == "split" && argc == 6) {
+      return Split(argv[2], std::strtoul(argv[3], nullptr, 10), argv[4], argv[5]);
+    }
     if (mode == "compare" && argc == 6) return Compare(argv[2], argv[3], argv[4], argv[5]);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "twin_live_check: error: %s\n", e.what());
