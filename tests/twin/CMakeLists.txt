@@ -48,6 +48,23 @@ add_test(NAME twin_restart_sigkill
     ${CMAKE_CURRENT_BINARY_DIR}/restart)
 set_tests_properties(twin_restart_sigkill PROPERTIES
   LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Flood: 10x the 673 K log's 100 Hz for 30 s into the README's twin case (label long: about 45 s
+# of both cores each): 1000 messages a second 1 ms of press time apart (a DAQ sending 10x as
+# often), and 10 ms apart (a backlog arriving 10x fast: the twin cannot keep up and LCM's queue
+# drops, counted).
+foreach(flood IN ITEMS rate speed)
+  set(press_period 0)
+  if(flood STREQUAL "speed")
+    set(press_period 0.01)
+  endif()
+  add_test(NAME twin_flood_10x_${flood}_long
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/twin_flood_test.sh
+      $<TARGET_FILE:forge-twin> $<TARGET_FILE:twin_live_check>
+      ${PROJECT_SOURCE_DIR}/cases/axial-673K-2.54mm_s-tabulated-implicit.toml 1000
+      ${CMAKE_CURRENT_BINARY_DIR}/flood-${flood} ${press_period})
+  set_tests_properties(twin_flood_10x_${flood}_long PROPERTIES
+    LABELS long SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
 add_custom_target(twin_live_test_deps DEPENDS forge-twin forge-log-convert twin_live_check)
 
 # Benchmark (its source sits with the other benchmarks in tests/bench/).

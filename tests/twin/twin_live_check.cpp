@@ -16,6 +16,19 @@
 //   twin_live_check split PRESS_LOG N FIRST SECOND
 //       writes PRESS_LOG's first N events to the LCM log FIRST and the rest to SECOND (the
 //       restart test plays them into a twin killed and resumed in between).
+//   twin_live_check flood URL CHANNEL RATE_HZ DURATION_S [PRESS_PERIOD_S]
+//       publishes lcmt_press_measurement on CHANNEL at RATE_HZ (wall clock) for DURATION_S,
+//       utime stepping PRESS_PERIOD_S (default 1 / RATE_HZ: press time = wall time; 0.01 at
+//       1000 Hz: a 100 Hz press's clock running 10x): strokes of the 673 K test's motion
+//       (0.5 s approach at 2.54 mm/s, 5 s forming to 12.7 mm, 1 s retraction, 1 s above),
+//       sequence numbers from 0; then 1 s at RATE_HZ / 10 so that the twin sees the last one.
+//       Prints how many it sent and how many were late (the sender itself fell behind).
+//   twin_live_check wait-idle URL RECORDED TIMING_CHANNEL [DEADLINE_S]
+//       waits until the last lcmt_twin_timing in RECORDED counts no cycle (the twin is idle:
+//       its queue is drained).
+//   twin_live_check timing RECORDED TIMING_CHANNEL
+//       prints the number of lcmt_twin_timing messages in RECORDED (one per wall-clock second
+//       while the twin is live), their largest max_cycle_s and the last measurements_lost.
 //   twin_live_check compare CASE PRESS_LOG RECORDED PREDICTION_CHANNEL
 //       replays PRESS_LOG (an LCM log of press measurements) through an in-process TwinCore and
 //       compares its predictions with those on PREDICTION_CHANNEL of RECORDED: exit 0 if they are
@@ -42,6 +55,7 @@
 
 #include "forgetwin/lcmt_twin_prediction.hpp"
 #include "forgetwin/lcmt_twin_status.hpp"
+#include "forgetwin/lcmt_twin_timing.hpp"
 #include "replay/presslog/lcm_log.hpp"
 #include "solver/sim/case.hpp"
 #include "twin/twin_core.hpp"
@@ -179,6 +193,84 @@ int Split(const std::string& press_log, std::size_t n, const std::string& first,
   return i > n ? 0 : 1;
 }
 
+// The 673 K test's ram position at press time t [s] of a 7.5 s cycle, m.
+double FloodRamPosition(double t) {
+  constexpr double kSpeed = 2.54e-3, kStart = -1.27e-3, kBottom = 12.7e-3;
+  constexpr double kDown = (kBottom - kStart) / kSpeed;  // 5.5 s
+  const double c = std::fmod(t, 7.5);
+  if (c < kDown) return kStart + kSpeed * c;
+  if (c < kDown + 1.0) return kBottom - (kBottom - kStart) * (c - kDown);
+  return kStart;
+}
+
+int Flood(const std::string& url, const std::string& channel, double rate_hz, double duration_s,
+          double press_period_s) {
+  lcm_t* lcm = lcm_create(url.c_str());
+  if (lcm == nullptr || !(rate_hz > 0)) {
+    std::fprintf(stderr, "twin_live_check: cannot open %s (or rate %g Hz)\n", url.c_str(), rate_hz);
+    return 1;
+  }
+  forgetwin::lcmt_press_measurement m{};
+  Bytes buffer(static_cast<std::size_t>(m.getEncodedSize()));
+  std::int64_t sent = 0, late = 0;
+  double t = 0;  // press time, s
+  const auto publish_at = [&](double period_s, double press_s, double until_s,
+                              Clock::time_point start) {
+    for (std::int64_t k = 0;; ++k) {
+      const double at = static_cast<double>(k) * period_s;
+      if (at >= until_s) break;
+      const auto due =
+          start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(at));
+      if (Clock::now() > due + std::chrono::milliseconds(5)) ++late;
+      std::this_thread::sleep_until(due);
+      m.utime = static_cast<std::int64_t>(std::llround(t * 1e6));
+      m.sequence = sent;
+      m.ram_position_m = FloodRamPosition(t);
+      m.measured_load_N = m.ram_position_m > 0 ? 5e4 : 0.0;
+      m.billet_temperature_K = m.top_die_temperature_K = m.bottom_die_temperature_K = 673.15;
+      m.validity = forgetwin::lcmt_press_measurement::VALID_ALL;
+      const int n = m.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
+      lcm_publish(lcm, channel.c_str(), buffer.data(), static_cast<unsigned int>(n));
+      ++sent;
+      t += press_s;
+    }
+  };
+  publish_at(1.0 / rate_hz, press_period_s > 0 ? press_period_s : 1.0 / rate_hz, duration_s,
+             Clock::now());
+  const std::int64_t flood = sent;
+  publish_at(10.0 / rate_hz, 10.0 / rate_hz, 1.0, Clock::now());
+  lcm_destroy(lcm);
+  std::printf("sent %lld (flood %lld at %g Hz for %g s, then %lld at %g Hz), late %lld\n",
+              static_cast<long long>(sent), static_cast<long long>(flood), rate_hz, duration_s,
+              static_cast<long long>(sent - flood), rate_hz / 10, static_cast<long long>(late));
+  return 0;
+}
+
+bool Idle(const std::string& recorded, const std::string& channel) {
+  const std::vector<Bytes> events = Events(recorded, channel);
+  forgetwin::lcmt_twin_timing t{};
+  return !events.empty() &&
+         t.decode(events.back().data(), 0, static_cast<int>(events.back().size())) > 0 &&
+         t.cycles == 0;
+}
+
+int Timing(const std::string& recorded, const std::string& channel) {
+  const std::vector<Bytes> events = Events(recorded, channel);
+  double longest = 0;
+  std::int64_t lost = -1, cycles = 0;
+  for (const Bytes& b : events) {
+    forgetwin::lcmt_twin_timing t{};
+    if (t.decode(b.data(), 0, static_cast<int>(b.size())) < 0) continue;
+    longest = std::max(longest, t.max_cycle_s);
+    lost = t.measurements_lost;
+    cycles += t.cycles;
+  }
+  std::printf(
+      "timing messages %zu, cycles %lld, longest cycle %.4g s, last measurements_lost %lld\n",
+      events.size(), static_cast<long long>(cycles), longest, static_cast<long long>(lost));
+  return events.empty() ? 1 : 0;
+}
+
 int LastLoad(const std::string& recorded, const std::string& channel) {
   const std::vector<Bytes> events = Events(recorded, channel);
   forgetwin::lcmt_twin_prediction p{};
@@ -221,6 +313,16 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (mode == "last-load" && argc == 4) return LastLoad(argv[2], argv[3]);
+    if (mode == "wait-idle" && argc >= 5) {
+      const std::string recorded = argv[3], channel = argv[4];
+      return PokeUntil(
+          argv[2], Seconds(argv[5]), [&] { return Idle(recorded, channel); }, "an idle twin");
+    }
+    if (mode == "timing" && argc == 4) return Timing(argv[2], argv[3]);
+    if (mode == "flood" && (argc == 6 || argc == 7)) {
+      return Flood(argv[2], argv[3], std::atof(argv[4]), std::atof(argv[5]),
+                   argc == 7 ? std::atof(argv[6]) : 0.0);
+    }
     if (mode == "split" && argc == 6) {
       return Split(argv[2], std::strtoul(argv[3], nullptr, 10), argv[4], argv[5]);
     }
