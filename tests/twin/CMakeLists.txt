@@ -65,6 +65,26 @@ foreach(flood IN ITEMS rate speed)
   set_tests_properties(twin_flood_10x_${flood}_long PROPERTIES
     LABELS long SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
+# Soak (label long): 10,000 strokes of the nominal log with the faulty one every 10th, through
+# TwinNode on memq; then 1,000 strokes ending just below 2^62 us, whose strokes must hash the same.
+# The test case at 2 particles across (tests/twin/data/twin-673K-2across.toml): the 4-across one
+# takes 0.27 s a stroke (45 minutes for 10,000), the README's twin case 1.15 s (3.2 hours).
+add_executable(twin_soak twin_soak.cpp)
+target_link_libraries(twin_soak PRIVATE ft_twin_node ft_presslog ft_case forgetwin_strict)
+set(SOAK_ARGS ${CMAKE_CURRENT_SOURCE_DIR}/data/twin-673K-2across.toml
+  ${PROJECT_SOURCE_DIR}/tests/data/press-logs/axial-7075-673K-2.54mm_s.csv
+  ${PROJECT_SOURCE_DIR}/tests/data/press-logs/axial-7075-673K-2.54mm_s-faulty.csv)
+add_test(NAME twin_soak_10000_strokes_long
+  COMMAND twin_soak ${SOAK_ARGS} ${CMAKE_CURRENT_BINARY_DIR}/soak.lcmlog 10000 10 0
+    write:${CMAKE_CURRENT_BINARY_DIR}/soak-hashes.txt)
+# 2^62 - 1000 x 10 s - 10 s: the last stroke ends 4 s before 2^62 us (the validator's limit).
+add_test(NAME twin_soak_near_2_62_long
+  COMMAND twin_soak ${SOAK_ARGS} ${CMAKE_CURRENT_BINARY_DIR}/soak-2-62.lcmlog 1000 10
+    4611686008417387904 compare:${CMAKE_CURRENT_BINARY_DIR}/soak-hashes.txt)
+set_tests_properties(twin_soak_10000_strokes_long PROPERTIES LABELS long TIMEOUT 1800
+  FIXTURES_SETUP soak_hashes)
+set_tests_properties(twin_soak_near_2_62_long PROPERTIES LABELS long TIMEOUT 600
+  FIXTURES_REQUIRED soak_hashes)
 add_custom_target(twin_live_test_deps DEPENDS forge-twin forge-log-convert twin_live_check)
 
 # Benchmark (its source sits with the other benchmarks in tests/bench/).
