@@ -291,6 +291,12 @@ int main(int argc, char** argv) {
     core->Stop(exit_status == 0 ? StopSignalName(g_stop_signal) : "LCM loop failure");
     node.PublishStatus();
     PrintSummary(*core, node);
+    if (checkpointer) {
+      std::printf("forge-twin: checkpoints written %lld to %s, write errors %lld\n",
+                  static_cast<long long>(checkpointer->written()),
+                  checkpointer->checkpoint_path().c_str(),
+                  static_cast<long long>(checkpointer->write_errors()));
+    }
   }
   lcm_destroy(lcm);
   return exit_status;

@@ -7,6 +7,8 @@
 
 #include <unistd.h>
 
+#include <lcm/lcm.h>
+
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -20,6 +22,7 @@
 
 #include "tests/support/heap_guard.hpp"
 #include "tests/twin/twin_test_support.hpp"
+#include "twin/twin_node.hpp"
 
 namespace forgetwin::twin {
 namespace {
@@ -165,7 +168,7 @@ TEST(Checkpoint, FormatRoundTrips) {
   const auto core = MakeCore();
   Checkpointer c(*core, ConfigIn(dir));
   const ResumeReport r = c.Resume(*core);
-  EXPECT_EQ(r.mode, 1);             // in a stroke, with its journal
+  EXPECT_EQ(r.mode, 1);       // in a stroke, with its journal
   EXPECT_GT(r.journal, 200);  // from the second stroke's contact (near sample 651) on
   EXPECT_LT(r.journal, 250);
   EXPECT_EQ(core->status().received, 900);
@@ -407,6 +410,110 @@ TEST(Checkpoint, JournalingAndWritingAllocateNothing) {
   }
   EXPECT_GT(c.written() - written, 500);
   EXPECT_EQ(c.write_errors(), 0);
+}
+
+// With the estimator (the twin's implicit case and its model copies at 4 across, quick): the
+// friction carried from the first stroke into the second comes back from the checkpoint written
+// at the first stroke's end, the second stroke's messages from the tail, so the estimates after a
+// resume in the second stroke are the uninterrupted ones bit for bit.
+TEST(Checkpoint, ResumedWithTheEstimatorGivesTheUninterruptedEstimates) {
+  const fs::path dir = TestDirectory();
+  sim::Case c =
+      sim::ReadCase(test::kSourceDir / "cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
+  c.press.billet.particles_across_radius = 4;
+  TwinConfig config;
+  config.estimator = EstimatorConfigFor({.enabled = true, .particles_across_radius = 4},
+                                        c.run.end_stroke, c.press.billet.DieGap());
+  const std::vector<M> log = TwoStrokes();
+  const std::size_t kill = 900;
+  const auto feed = [&](TwinCore& core, Checkpointer* ck, std::size_t from, std::size_t to,
+                        std::vector<lcmt_twin_estimate>& out) {
+    for (std::size_t i = from; i < to; ++i) {
+      if (ck != nullptr) ck->Before(core);
+      core.Process(log[i]);
+      if (ck != nullptr) ck->AfterMeasurement(core, log[i]);
+      if (core.estimate_ready()) out.push_back(core.estimate());
+    }
+  };
+  std::vector<lcmt_twin_estimate> reference, resumed;
+  TwinCore whole(c.press, config);
+  feed(whole, nullptr, 0, log.size(), reference);
+  {
+    TwinCore first(c.press, config);
+    Checkpointer ck(first, ConfigIn(dir));
+    feed(first, &ck, 0, kill, resumed);
+  }
+  TwinCore second(c.press, config);
+  Checkpointer ck(second, ConfigIn(dir));
+  // The last whole checkpoint was the first stroke's end (between strokes, the campaign in it);
+  // the second stroke so far comes from the tail.
+  const ResumeReport r = ck.Resume(second);
+  EXPECT_EQ(r.mode, 0);
+  EXPECT_GT(r.tail, 250);
+  feed(second, &ck, kill, log.size(), resumed);
+  ASSERT_EQ(resumed.size(), reference.size());
+  int second_stroke = 0;
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    const lcmt_twin_estimate &a = reference[i], &b = resumed[i];
+    second_stroke += a.stroke == 2;
+    EXPECT_EQ(a.campaign_strokes, b.campaign_strokes) << i;
+    EXPECT_EQ(std::memcmp(&a.friction_coefficient, &b.friction_coefficient, 8), 0) << i;
+    EXPECT_EQ(std::memcmp(&a.temperature_offset_K, &b.temperature_offset_K, 8), 0) << i;
+    EXPECT_EQ(std::memcmp(&a.forecast_load_N, &b.forecast_load_N, 8), 0) << i;
+  }
+  EXPECT_GT(second_stroke, 200);
+  EXPECT_EQ(reference.back().campaign_strokes, 1);  // the friction was carried into stroke 2
+}
+
+// The prediction messages a TwinNode publishes on memq for log[from, to), its core resumed from
+// `dir` first when `resume`, journaled into `dir` when `dir` is not empty. The node is destroyed
+// at the end with nothing more written (as if killed).
+std::vector<std::vector<std::uint8_t>> PlayOnMemq(const std::vector<M>& log, std::size_t from,
+                                                  std::size_t to, const fs::path& dir,
+                                                  bool resume) {
+  struct Recorder {
+    std::vector<std::vector<std::uint8_t>> events;
+    static void Handle(const lcm_recv_buf_t* rbuf, const char*, void* self) {
+      const auto* data = static_cast<const std::uint8_t*>(rbuf->data);
+      static_cast<Recorder*>(self)->events.emplace_back(data, data + rbuf->data_size);
+    }
+  } recorder;
+  lcm_t* lcm = lcm_create("memq://");
+  const auto core = MakeCore();
+  std::unique_ptr<Checkpointer> c;
+  if (!dir.empty()) {
+    c = std::make_unique<Checkpointer>(*core, ConfigIn(dir));
+    if (resume) c->Resume(*core);
+  }
+  {
+    TwinNode node(lcm, *core, ChannelsWithPrefix(kDefaultChannelPrefix));
+    node.SetCheckpointer(c.get());
+    lcm_subscribe(lcm, "FORGE_TWIN_PREDICTION", &Recorder::Handle, &recorder);
+    std::vector<std::uint8_t> buffer(static_cast<std::size_t>(M{}.getEncodedSize()));
+    for (std::size_t i = from; i < to; ++i) {
+      const int n = log[i].encode(buffer.data(), 0, static_cast<int>(buffer.size()));
+      lcm_publish(lcm, "FORGE_PRESS_MEASUREMENT", buffer.data(), static_cast<unsigned int>(n));
+      while (lcm_handle_timeout(lcm, 0) > 0) {
+      }
+    }
+  }
+  lcm_destroy(lcm);
+  return recorder.events;
+}
+
+// The same through TwinNode on memq (forge-twin's node, without its socket): a node killed in the
+// middle of the second stroke and a new one resumed from its directory publish, between them,
+// the uninterrupted node's prediction messages byte for byte.
+TEST(Checkpoint, NodeKilledAndResumedPublishesTheUninterruptedPredictions) {
+  const fs::path dir = TestDirectory();
+  const std::vector<M> log = TwoStrokes();
+  const auto whole = PlayOnMemq(log, 0, log.size(), {}, false);
+  auto both = PlayOnMemq(log, 0, 900, dir, false);
+  const auto after = PlayOnMemq(log, 900, log.size(), dir, true);
+  both.insert(both.end(), after.begin(), after.end());
+  ASSERT_EQ(both.size(), whole.size());
+  for (std::size_t i = 0; i < whole.size(); ++i)
+    ASSERT_TRUE(both[i] == whole[i]) << "prediction " << i;
 }
 
 }  // namespace

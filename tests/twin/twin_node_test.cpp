@@ -165,6 +165,21 @@ TEST(TwinNode, CycleOverMemqAllocatesNothing) {
   EXPECT_EQ(bus.node().publish_errors(), 0);
 }
 
+// Sequence numbers the twin never received are counted lost (LCM's bounded queue drops them when
+// the twin falls behind); a sequence that goes back (a source restarting) counts none.
+TEST(TwinNode, SkippedSequenceNumbersAreCountedLost) {
+  Bus bus;
+  for (const std::int64_t seq : {0, 1, 5, 6}) {
+    bus.Send(test::Sample(seq * 10'000, -1e-3, seq));
+    bus.Drain();
+  }
+  EXPECT_EQ(bus.node().lost(), 3);
+  bus.Send(test::Sample(70'000, -1e-3, 0));
+  bus.Send(test::Sample(80'000, -1e-3, 1));
+  bus.Drain();
+  EXPECT_EQ(bus.node().lost(), 3);
+}
+
 TEST(TwinNode, DefaultMeasurementChannelIsTheLogConvertersDefault) {
   const Channels c = ChannelsWithPrefix(kDefaultChannelPrefix);
   EXPECT_EQ(c.measurement, presslog::kDefaultPressChannel);
