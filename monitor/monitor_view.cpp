@@ -128,7 +128,8 @@ json TimingJson(const lcmt_twin_timing& t) {
           {"press_time_s", t.press_time_s},
           {"compute_s", t.compute_s},
           {"max_cycle_s", t.max_cycle_s},
-          {"real_time_factor", t.real_time_factor}};
+          {"real_time_factor", t.real_time_factor},
+          {"measurements_lost", t.measurements_lost}};
 }
 
 json HealthJson(const MonitorState& state, double now_s) {

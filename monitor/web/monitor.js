@@ -279,6 +279,7 @@ function renderTiming() {
   setText('real-time-factor',
           rtf > 0 ? `${rtf.toFixed(1)}\u00d7 faster than the press` : 'idle', rtf > 0 && rtf < 1);
   setText('max-cycle', `${(t.max_cycle_s * 1000).toFixed(2)} ms (${t.cycles} cycles)`);
+  setText('measurements-lost', String(t.measurements_lost), t.measurements_lost > 0);
 }
 
 function renderHealth() {
