@@ -181,6 +181,34 @@ bool RunLoop(lcm_t* lcm, const forgetwin::twin::TwinCore& core,
   return true;
 }
 
+// Resumes `core` from the checkpoint (`resume`) or writes the first one; false (the message
+// printed) when the checkpoint is refused.
+bool StartCheckpoints(forgetwin::twin::Checkpointer& checkpointer, forgetwin::twin::TwinCore& core,
+                      bool resume) {
+  try {
+    if (!resume) {
+      checkpointer.Write(core);
+      return true;
+    }
+    const forgetwin::twin::ResumeReport r = checkpointer.Resume(core);
+    static constexpr const char* kModes[] = {"between strokes", "in a stroke, with its journal",
+                                             "in a stroke, without its journal (abandoned)"};
+    std::printf(
+        "forge-twin: resumed from %s (generation %lld, %s): %lld journal and %lld tail "
+        "messages re-fed%s%s; stroke %d, accepted %lld, received %lld\n",
+        checkpointer.checkpoint_path().c_str(), static_cast<long long>(r.generation),
+        kModes[r.mode], static_cast<long long>(r.journal), static_cast<long long>(r.tail),
+        r.tail_torn ? "; a torn last tail record ignored" : "",
+        r.tail_foreign ? "; a tail of another checkpoint ignored" : "",
+        static_cast<int>(core.status().stroke), static_cast<long long>(core.counts().accepted),
+        static_cast<long long>(core.counts().received));
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << "forge-twin: error: " << e.what() << '\n';
+    return false;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -228,23 +256,6 @@ int main(int argc, char** argv) {
                      .journal_capacity = o.checkpoint_journal,
                      .case_fingerprint = twin::CaseFingerprint(o.case_path, ResultSettings(o)),
                      .channel = channels.measurement});
-      if (!o.resume_dir.empty()) {
-        const twin::ResumeReport r = checkpointer->Resume(*core);
-        static constexpr const char* kModes[] = {"between strokes", "in a stroke, with its journal",
-                                                 "in a stroke, without its journal (abandoned)"};
-        std::printf(
-            "forge-twin: resumed from %s (generation %lld, %s): %lld journal and %lld tail "
-            "messages re-fed%s%s; stroke %d, accepted %lld, received %lld\n",
-            checkpointer->checkpoint_path().c_str(), static_cast<long long>(r.generation),
-            kModes[r.mode], static_cast<long long>(r.journal), static_cast<long long>(r.tail),
-            r.tail_torn ? "; a torn last tail record ignored" : "",
-            r.tail_foreign ? "; a tail of another checkpoint ignored" : "",
-            static_cast<int>(core->status().stroke),
-            static_cast<long long>(core->counts().accepted),
-            static_cast<long long>(core->counts().received));
-      } else {
-        checkpointer->Write(*core);
-      }
     } catch (const std::exception& e) {
       std::cerr << "forge-twin: error: " << e.what() << '\n';
       return kBadInput;
@@ -261,7 +272,15 @@ int main(int argc, char** argv) {
   InstallStopSignals();
   int exit_status = 0;
   {
-    twin::TwinNode node(lcm, *core, channels);
+    auto subscribed = std::make_unique<twin::TwinNode>(lcm, *core, channels);
+    // Subscribed before the resume re-feeds the stroke, so that what the press sends meanwhile
+    // waits in LCM's queue (1000 messages) instead of being lost.
+    if (checkpointer && !StartCheckpoints(*checkpointer, *core, !o.resume_dir.empty())) {
+      subscribed.reset();
+      lcm_destroy(lcm);
+      return kBadInput;
+    }
+    twin::TwinNode& node = *subscribed;
     node.SetCheckpointer(checkpointer.get());
     node.PublishStatus();  // WAITING: the floor sees the twin before the first measurement
     std::printf("forge-twin: listening on %s for %s and %s; publishing %s, %s, %s, %s%s%s\n",
