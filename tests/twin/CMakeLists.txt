@@ -77,7 +77,7 @@ set(SOAK_ARGS ${CMAKE_CURRENT_SOURCE_DIR}/data/twin-673K-2across.toml
 add_test(NAME twin_soak_10000_strokes_long
   COMMAND twin_soak ${SOAK_ARGS} ${CMAKE_CURRENT_BINARY_DIR}/soak.lcmlog 10000 10 0
     write:${CMAKE_CURRENT_BINARY_DIR}/soak-hashes.txt)
-# 2^62 - 1000 x 10 s - 10 s: the last stroke ends 4 s before 2^62 us (the validator's limit).
+# 2^62 - 1000 x 10 s - 10 s: the last stroke ends 14 s before 2^62 us (the validator's limit).
 add_test(NAME twin_soak_near_2_62_long
   COMMAND twin_soak ${SOAK_ARGS} ${CMAKE_CURRENT_BINARY_DIR}/soak-2-62.lcmlog 1000 10
     4611686008417387904 compare:${CMAKE_CURRENT_BINARY_DIR}/soak-hashes.txt)
