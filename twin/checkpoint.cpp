@@ -163,12 +163,15 @@ Checkpointer::~Checkpointer() {
   if (directory_fd_ >= 0) ::close(directory_fd_);
 }
 
+// A contact (StrokeTracker) comes only from the approach or the retraction: only then can this
+// message's state-before become an anchor, so only then is it copied (about 55 kB).
 void Checkpointer::Before(const TwinCore& core) {
+  stroke_before_ = core.status().stroke;
+  if (core.phase() != Phase::kApproach && core.phase() != Phase::kRetraction) return;
   pending_ = core.light_state();
   if (const Estimator* e = core.estimator()) {
     e->SaveCampaign(pending_campaign_.data(), pending_strokes_, pending_started_);
   }
-  stroke_before_ = core.status().stroke;
 }
 
 void Checkpointer::AfterMeasurement(TwinCore& core, const lcmt_press_measurement& m) {
@@ -187,6 +190,7 @@ void Checkpointer::After(TwinCore& core, std::uint8_t kind, std::uint32_t length
   const bool in_stroke = InStroke(core.phase());
   if (core.status().stroke != stroke_before_) {
     // A contact: the state ahead of it is the stroke's anchor, the journal starts here.
+    // (status().stroke counts contacts only: StrokeTracker::Update.)
     std::swap(anchor_, pending_);
     std::swap(anchor_campaign_, pending_campaign_);
     anchor_strokes_ = pending_strokes_;

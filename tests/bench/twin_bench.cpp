@@ -13,6 +13,7 @@
 // thread's CPU time for the same cycle), beyond_median_us, beyond_p99_us (CPU time, cycle -
 // solver), and rtf = press time / summed wall-clock cycle time (> 1: faster than the press).
 // BM_TwinGap: the longest cycle when the press clock jumps forward mid-stroke (issue 17).
+// BM_TwinCheckpoint: what forge-twin --checkpoint adds per measurement (issue 17).
 #include <lcm/lcm.h>
 #include <time.h>
 
@@ -27,6 +28,7 @@
 
 #include "replay/presslog/csv_reader.hpp"
 #include "solver/sim/case.hpp"
+#include "twin/checkpoint.hpp"
 #include "twin/measurement_conversion.hpp"
 #include "twin/twin_core.hpp"
 #include "twin/twin_node.hpp"
@@ -142,6 +144,49 @@ void BM_TwinCycle(benchmark::State& state) {
   state.counters["measurements"] = static_cast<double>(input.size());
 }
 BENCHMARK(BM_TwinCycle)->Arg(100)->Arg(1000)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// forge-twin --checkpoint's cost (twin/checkpoint.hpp) on the default case's stroke at 100 Hz:
+// this thread's CPU time of Checkpointer::Before() + AfterMeasurement() around each
+// TwinCore::Process() (the state copied ahead of a possible contact, the journal, the tail's
+// write()), with whole checkpoints at the first message and the stroke's end only, as
+// journal_*_us; and the wall-clock time of one whole checkpoint written mid-stroke (temp file,
+// fsync, rename, fsync of the directory), write_us, with its size, checkpoint_bytes.
+void BM_TwinCheckpoint(benchmark::State& state) {
+  const forgetwin::sim::Case& c = DefaultCase();
+  const auto input = Stroke(c, 100);
+  const std::string dir = "/tmp/forgetwin-bench-checkpoint";
+  std::vector<double> journal(input.size());
+  double write_us = 0, bytes = 0;
+  for (auto _ : state) {
+    twin::TwinCore core(c.press);
+    twin::Checkpointer ck(core, {.directory = dir,
+                                 .interval_s = 1e9,
+                                 .journal_capacity = 65536,
+                                 .case_fingerprint = 1,
+                                 .channel = "FORGE_PRESS_MEASUREMENT"});
+    for (std::size_t i = 0; i < input.size(); ++i) {
+      const double c0 = ThreadCpuMicro();
+      ck.Before(core);
+      const double c1 = ThreadCpuMicro();
+      core.Process(input[i]);
+      const double c2 = ThreadCpuMicro();
+      ck.AfterMeasurement(core, input[i]);
+      journal[i] = (c1 - c0) + (ThreadCpuMicro() - c2);
+      if (i == input.size() / 2) {
+        const auto t0 = Clock::now();
+        ck.Write(core);
+        write_us = Micro(Clock::now() - t0);
+        bytes = static_cast<double>(ck.Image(core).size());
+      }
+    }
+  }
+  state.counters["journal_median_us"] = Percentile(journal, 0.5);
+  state.counters["journal_p99_us"] = Percentile(journal, 0.99);
+  state.counters["write_us"] = write_us;
+  state.counters["checkpoint_bytes"] = bytes;
+  state.counters["measurements"] = static_cast<double>(input.size());
+}
+BENCHMARK(BM_TwinCheckpoint)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // The twin's case (cases/axial-673K-2.54mm_s-tabulated-implicit.toml: implicit, heat on, 16
 // across), the main job's.
