@@ -624,8 +624,8 @@ void TwinCore::RestoreLightState(const LightState& s, RestoreModel model) {
     tracker_.Abandon();
     untracked_reported_ = true;
     SetError(ErrorKind::kAbandoned,
-             "resumed without stroke %d's measurements (its journal was full): no prediction "
-             "until the next approach",
+             "resumed without stroke %d's measurements (its journal was full, or the stroke was "
+             "joined midway): no prediction until the next approach",
              static_cast<int>(tracker_.stroke()));
   }
 }
