@@ -48,7 +48,7 @@ add_test(NAME twin_restart_sigkill
     ${CMAKE_CURRENT_BINARY_DIR}/restart)
 set_tests_properties(twin_restart_sigkill PROPERTIES
   LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
-# Flood: 10x the 673 K log's 100 Hz for 30 s into the README's twin case (label long: about 45 s
+# Flood: 10x the 673 K log's 100 Hz for 30 s into the README's twin case (label long: about 35 s
 # of both cores each): 1000 messages a second 1 ms of press time apart (a DAQ sending 10x as
 # often), and 10 ms apart (a backlog arriving 10x fast: the twin cannot keep up and LCM's queue
 # drops, counted).
