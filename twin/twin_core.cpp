@@ -97,7 +97,8 @@ std::int8_t StateOf(Phase phase) {
 }
 
 // What stopped the model, for a status text: the step status and, for a fixed-point overflow,
-// the operation and the quantity it hit (e.g. "scalar overflow (mul in stress)").
+// the operation and the quantity it hit ("fixed-point overflow (multiplication in stress
+// (constitutive update))").
 struct FailureText {
   char text[96];
 };
