@@ -84,8 +84,16 @@ read -r -t 60 BANNER <&3 || fail "forge-twin did not start"
 case $BANNER in *listening*) ;; *) fail "unexpected first line: $BANNER" ;; esac
 
 lcm-logplayer -s 5 -l "$URL" "$PRESS_LOG" > /dev/null 2>&1 || fail "lcm-logplayer"
-"$CHECK" wait "$URL" "$RECORDED" "${PREFIX}TWIN_PREDICTION" "$EXPECTED" 60 ||
+if ! "$CHECK" wait "$URL" "$RECORDED" "${PREFIX}TWIN_PREDICTION" "$EXPECTED" 60; then
+  # What the twin received and did, for the report (its summary comes with the SIGTERM).
+  kill -TERM "$TWIN" && wait "$TWIN"
+  TWIN=
+  echo "--- forge-twin stdout:" >&2
+  timeout 5 cat <&3 >&2
+  echo "--- lcm-logger stderr:" >&2
+  cat "$WORK/logger.err" >&2
   fail "expected $EXPECTED predictions"
+fi
 
 kill -TERM "$TWIN"
 wait "$TWIN"
