@@ -319,7 +319,8 @@ TEST(Checkpoint, TornTailRecordIsIgnored) {
       Feed(*first, &c, log[i], nullptr);
   }
   std::vector<std::uint8_t> tail = ReadBytes(dir / "journal.tail");
-  tail.resize(tail.size() - 7);
+  ASSERT_GT(tail.size(), 7u);
+  tail.erase(tail.end() - 7, tail.end());  // (resize: GCC -O1 cannot see the size is > 7)
   WriteBytes(dir / "journal.tail", tail);
   const auto second = MakeCore();
   Checkpointer c(*second, ConfigIn(dir));
