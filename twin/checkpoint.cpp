@@ -39,6 +39,7 @@ class Out {
  public:
   explicit Out(std::uint8_t* data) : data_(data) {}
   void Bytes(const void* p, std::size_t n) {
+    if (n == 0) return;  // an empty vector's data() may be null, which memcpy may not take
     std::memcpy(data_ + size_, p, n);
     size_ += n;
   }
@@ -63,6 +64,7 @@ class In {
     if (n > bytes_.size() - at_) {
       Fail("truncated: " + std::to_string(bytes_.size()) + " bytes end inside the " + what);
     }
+    if (n == 0) return;
     std::memcpy(p, bytes_.data() + at_, n);
     at_ += n;
   }
