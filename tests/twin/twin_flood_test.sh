@@ -19,7 +19,6 @@
 # Exit status: 0 pass, 1 fail, 77 skipped (no private network namespace, or no LCM tools).
 set -u
 
-readonly SKIP=77
 if [ $# -ne 5 ] && [ $# -ne 6 ]; then
   echo "usage: $0 FORGE_TWIN TWIN_LIVE_CHECK CASE RATE_HZ WORK_DIR [PRESS_PERIOD_S]" >&2
   exit 1
@@ -27,32 +26,11 @@ fi
 FORGE_TWIN=$1 CHECK=$2 CASE=$3 RATE=$4 WORK=$5 PRESS_PERIOD=${6:-0}
 readonly DURATION=30
 
-other_interfaces() {
-  tail -n +3 /proc/self/net/dev | cut -d: -f1 | tr -d ' ' | grep -vx lo
-}
-
-if [ -n "$(other_interfaces)" ]; then
-  if [ "${TWIN_LIVE_IN_NETNS:-}" = 1 ]; then
-    echo "FAIL: still in a namespace with other interfaces than lo; refusing to multicast" >&2
-    exit 1
-  fi
-  if ! unshare --net true 2> /dev/null; then
-    echo "SKIP: cannot make a private network namespace (unshare --net)" >&2
-    exit $SKIP
-  fi
-  TWIN_LIVE_IN_NETNS=1 exec unshare --net -- "$0" "$@"
-fi
-
-for tool in lcm-logger ip; do
-  if ! command -v "$tool" > /dev/null; then
-    echo "SKIP: $tool not found" >&2
-    exit $SKIP
-  fi
-done
-ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || {
-  echo "FAIL: could not set up multicast on lo in the private namespace" >&2
-  exit 1
-}
+# shellcheck source=private_multicast.sh
+source "$(dirname "$0")/private_multicast.sh"
+enter_private_multicast "$0" "$@"
+require_tools lcm-logger ip
+multicast_on_loopback
 
 readonly URL="udpm://239.255.76.67:7667?ttl=0"
 rm -rf "$WORK" && mkdir -p "$WORK" || exit 1

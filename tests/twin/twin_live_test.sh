@@ -12,40 +12,17 @@
 # Exit status: 0 pass, 1 fail, 77 skipped (no private network namespace, or no LCM tools).
 set -u
 
-readonly SKIP=77
 if [ $# -ne 6 ]; then
   echo "usage: $0 FORGE_TWIN FORGE_LOG_CONVERT TWIN_LIVE_CHECK CASE PRESS_CSV WORK_DIR" >&2
   exit 1
 fi
 FORGE_TWIN=$1 CONVERT=$2 CHECK=$3 CASE=$4 CSV=$5 WORK=$6
 
-# Interfaces other than lo in this namespace (none in a fresh private one).
-other_interfaces() {
-  tail -n +3 /proc/self/net/dev | cut -d: -f1 | tr -d ' ' | grep -vx lo
-}
-
-if [ -n "$(other_interfaces)" ]; then
-  if [ "${TWIN_LIVE_IN_NETNS:-}" = 1 ]; then
-    echo "FAIL: still in a namespace with other interfaces than lo; refusing to multicast" >&2
-    exit 1
-  fi
-  if ! unshare --net true 2>/dev/null; then
-    echo "SKIP: cannot make a private network namespace (unshare --net)" >&2
-    exit $SKIP
-  fi
-  TWIN_LIVE_IN_NETNS=1 exec unshare --net -- "$0" "$@"
-fi
-
-for tool in lcm-logger lcm-logplayer ip; do
-  if ! command -v "$tool" > /dev/null; then
-    echo "SKIP: $tool not found" >&2
-    exit $SKIP
-  fi
-done
-ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || {
-  echo "FAIL: could not set up multicast on lo in the private namespace" >&2
-  exit 1
-}
+# shellcheck source=private_multicast.sh
+source "$(dirname "$0")/private_multicast.sh"
+enter_private_multicast "$0" "$@"
+require_tools lcm-logger lcm-logplayer ip
+multicast_on_loopback
 
 readonly URL="udpm://239.255.76.67:7667?ttl=0"
 readonly PREFIX="FORGE_"
