@@ -11,6 +11,7 @@
 #   sim/        case files and the forge-sim program
 add_library(ft_solver STATIC
   core/reference_model.cpp
+  core/thread_team.cpp
   explicit/tlsph.cpp
   explicit/ulsph.cpp
   implicit/quasi_static.cpp
@@ -18,5 +19,6 @@ add_library(ft_solver STATIC
   press/press_model.cpp
   scalar/model_units.cpp)
 target_include_directories(ft_solver PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ft_solver PUBLIC Eigen3::Eigen SUNDIALS::cvode forgetwin_strict)
+find_package(Threads REQUIRED)
+target_link_libraries(ft_solver PUBLIC Eigen3::Eigen SUNDIALS::cvode Threads::Threads forgetwin_strict)
 add_subdirectory(sim)

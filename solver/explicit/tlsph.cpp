@@ -72,9 +72,11 @@ TlsphSolver<S, Dim>::TlsphSolver(const ReferenceParticles<S, Dim>& particles,
   state_.plastic_work.assign(n, S(0));
   q_.assign(n, Mat<S, Dim>::Zero());
   hoop_.assign(n, S(0));
-  pair_error_.assign(model_.pair_count(), S(0));
+  slots_ = BuildPairSlots(model_);
+  pair_error_.assign(slots_.slot_count(), S(0));
   F_old_.assign(n, Mat3<S>::Identity());
   P_old_.assign(n, Mat3<S>::Zero());
+  SetUpThreads();
   SetInitialState([](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); },
                   [](const Vec<S, Dim>&) { return Vec<S, Dim>::Zero(); });
   ThrowOnSetUpOverflow();
@@ -89,6 +91,32 @@ void TlsphSolver<S, Dim>::ThrowOnSetUpOverflow() const {
   throw std::invalid_argument(std::string("solver: fixed-point overflow in ") + s->operation +
                               " while setting up the solver (mass, reference model or initial "
                               "stress): the case leaves the range of the mm-ms-g Q31.32 format");
+}
+
+// The static partition: contiguous particle ranges of about equal work, a particle's work
+// counted as its pairs plus a fixed share for its own (constitutive) update. Fixed here once,
+// so which thread computes a particle never changes.
+template <typename S, int Dim>
+void TlsphSolver<S, Dim>::SetUpThreads() {
+  const int threads = config_.threads;
+  if (threads < 1 || threads > kMaxThreads) {
+    throw std::invalid_argument("solver: threads must be in [1, " + std::to_string(kMaxThreads) +
+                                "], got " + std::to_string(threads));
+  }
+  const auto members = static_cast<std::size_t>(threads);
+  member_report_.assign(members, StepReport{});
+  member_status_.assign(members, FixedPointStatus{});
+  partition_.assign(members + 1, size());
+  partition_[0] = 0;
+  constexpr std::uint64_t kParticleWork = 8;  // pairs' worth
+  const std::uint64_t total = std::uint64_t(model_.pair_count()) + kParticleWork * size();
+  std::uint64_t work = 0;
+  std::size_t m = 1;
+  for (std::size_t i = 0; i < size() && m < members; ++i) {
+    work += (model_.pair_begin[i + 1] - model_.pair_begin[i]) + kParticleWork;
+    if (work * members >= total * m) partition_[m++] = i + 1;
+  }
+  if (threads > 1) team_ = std::make_unique<ThreadTeam>(threads);
 }
 
 template <typename S, int Dim>
@@ -113,20 +141,64 @@ void TlsphSolver<S, Dim>::SetConstraintVelocity(int index, const Vec<S, Dim>& ve
 // of the same particle follow while its pairs are still in cache.
 template <typename S, int Dim>
 void TlsphSolver<S, Dim>::ComputeDeformationGradient() {
-  const auto& m = model_;
+  ForEachParticleRange([this](int, std::size_t begin, std::size_t end) {
+    if (model_.has_images) {
+      ComputeDeformationGradient<true>(begin, end);
+    } else {
+      ComputeDeformationGradient<false>(begin, end);
+    }
+  });
+}
+
+template <typename S, int Dim>
+template <bool kImages>
+std::array<Lane<S>, Dim> TlsphSolver<S, Dim>::PairVectors(std::uint32_t slot,
+                                                          const Vec<S, Dim>& xi) const {
+  const Vec<S, Dim>* const x = state_.x.data();
+  const std::int32_t* const J = &slots_.j[slot];
+  std::array<Lane<S>, Dim> xij;
+  for (int a = 0; a < Dim; ++a) {
+    const Lane<S> xj = GatherLane<S>(J, [x, a](std::int32_t j) { return x[j][a]; });
+    if constexpr (kImages) {
+      xij[a] = (LoadLane(&slots_.sign[a][slot]) * xj +
+                top_plane_ * LoadLane(&slots_.offset_unit[a][slot])) -
+               xi[a];
+    } else {
+      xij[a] = xj - xi[a];
+    }
+  }
+  return xij;
+}
+
+template <typename S, int Dim>
+template <bool kImages>
+void TlsphSolver<S, Dim>::ComputeDeformationGradient(std::size_t begin, std::size_t end) {
+  constexpr int kWidth = kLaneWidth<S>;
   const bool hourglass = config_.hourglass_coefficient != S(0);
-  for (std::size_t i = 0; i < size(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const Vec<S, Dim> xi = state_.x[i];
-    Mat<S, Dim> f = Mat<S, Dim>::Zero();
-    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
-      f.noalias() += PairVector(p, xi) * m.pair_g[p].transpose();
+    std::array<std::array<Lane<S>, Dim>, Dim> sum;  // lanes of f(a, b) = sum x_ij,a g_b
+    for (auto& row : sum)
+      row.fill(ZeroLane<S>());
+    for (std::uint32_t s = slots_.begin[i]; s < slots_.begin[i + 1]; s += kWidth) {
+      const std::array<Lane<S>, Dim> xij = PairVectors<kImages>(s, xi);
+      for (int b = 0; b < Dim; ++b) {
+        const Lane<S> g = LoadLane(&slots_.g[b][s]);
+        for (int a = 0; a < Dim; ++a)
+          sum[a][b] += xij[a] * g;
+      }
+    }
+    Mat<S, Dim> f;
+    for (int a = 0; a < Dim; ++a) {
+      for (int b = 0; b < Dim; ++b)
+        f(a, b) = LaneSum<S>(sum[a][b]);
     }
     F_old_[i] = state_.F[i];
     Mat3<S>& F = state_.F[i];
     F.setIdentity();
     F.template topLeftCorner<Dim, Dim>() = f;
-    if (m.geometry == Geometry::kAxisymmetric) F(2, 2) = xi[0] / m.position[i][0];  // F_tt = r/R
-    if (hourglass) ComputeHourglassErrors(i, f);
+    if (model_.geometry == Geometry::kAxisymmetric) F(2, 2) = xi[0] / model_.position[i][0];
+    if (hourglass) ComputeHourglassErrors<kImages>(i, f);
   }
 }
 
@@ -134,11 +206,23 @@ void TlsphSolver<S, Dim>::ComputeDeformationGradient() {
 // stress of the current F without advancing the plastic state (set-up).
 template <typename S, int Dim>
 StepReport TlsphSolver<S, Dim>::UpdateStress(S dt) {
+  ForEachParticleRange([this, dt](int member, std::size_t begin, std::size_t end) {
+    member_report_[static_cast<std::size_t>(member)] = UpdateStress(dt, begin, end);
+  });
+  // The first member's (lowest particles') failure: the one a single thread would report.
+  for (const StepReport& r : member_report_) {
+    if (r.status != StepStatus::kOk) return r;
+  }
+  return StepReport{};
+}
+
+template <typename S, int Dim>
+StepReport TlsphSolver<S, Dim>::UpdateStress(S dt, std::size_t begin, std::size_t end) {
   StepReport report;
   auto raise = [&report](StepStatus status, std::size_t i) {
     if (report.status == StepStatus::kOk) report = {status, static_cast<std::int32_t>(i)};
   };
-  for (std::size_t i = 0; i < size(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const Mat3<S>& F = state_.F[i];
     const S J = F.determinant();
     if (!(J > config_.min_jacobian && J < config_.max_jacobian)) {
@@ -189,20 +273,25 @@ void TlsphSolver<S, Dim>::ResetToReference(S kelvin) {
 // d_ij = (F_i X_ij - x_ij) . x_ij / |x_ij|^2 [-]. Computed once per pair here so that the force
 // loop needs only d of the reverse pair, not the neighbour's F.
 template <typename S, int Dim>
-void TlsphSolver<S, Dim>::ComputeHourglassErrors(std::size_t i, const Mat<S, Dim> Fi) {
-  // F_i by value and raw pointers held in locals: the store to pair_error could alias them, and
-  // the compiler would reload them on every pair.
-  const auto& m = model_;
-  const Vec<S, Dim>* const x = state_.x.data();
-  const Vec<S, Dim>* const dX = m.pair_dX.data();
-  const std::int32_t* const pair_j = m.pair_j.data();
-  S* const error = pair_error_.data();
-  const Vec<S, Dim> xi = x[i];
-  const bool images = m.has_images;
-  for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
-    const Vec<S, Dim> xij = images ? PairVector(p, xi) : Vec<S, Dim>(x[pair_j[p]] - xi);
-    const Vec<S, Dim> e = Fi * dX[p] - xij;
-    error[p] = e.dot(xij) / xij.squaredNorm();
+template <bool kImages>
+void TlsphSolver<S, Dim>::ComputeHourglassErrors(std::size_t i, const Mat<S, Dim>& Fi) {
+  constexpr int kWidth = kLaneWidth<S>;
+  const Vec<S, Dim> xi = state_.x[i];
+  for (std::uint32_t s = slots_.begin[i]; s < slots_.begin[i + 1]; s += kWidth) {
+    const std::array<Lane<S>, Dim> xij = PairVectors<kImages>(s, xi);
+    std::array<Lane<S>, Dim> dX;
+    for (int b = 0; b < Dim; ++b)
+      dX[b] = LoadLane(&slots_.dX[b][s]);
+    Lane<S> dot = ZeroLane<S>(), r2 = LoadLane(&slots_.empty[s]);  // 1 in an empty slot
+    for (int a = 0; a < Dim; ++a) {
+      Lane<S> e = Fi(a, 0) * dX[0];
+      for (int b = 1; b < Dim; ++b)
+        e += Fi(a, b) * dX[b];
+      e -= xij[a];
+      dot += e * xij[a];
+      r2 += xij[a] * xij[a];
+    }
+    StoreLane(&pair_error_[s], dot / r2);
   }
 }
 
@@ -211,53 +300,80 @@ void TlsphSolver<S, Dim>::ComputeHourglassErrors(std::size_t i, const Mat<S, Dim
 // kImages = false drops the mirror signs for models without symmetry planes.
 template <typename S, int Dim>
 template <bool kHourglass, bool kViscosity, bool kImages>
-void TlsphSolver<S, Dim>::ComputeInternalForces() {
-  const auto& m = model_;
+void TlsphSolver<S, Dim>::ComputeInternalForces(std::size_t begin, std::size_t end) {
+  constexpr int kWidth = kLaneWidth<S>;
+  const PairSlots<S, Dim>& ps = slots_;
+  const Mat<S, Dim>* const q = q_.data();
+  const Vec<S, Dim>* const v = state_.v.data();
+  const S* const error = pair_error_.data();
   // The pair force -alpha E w_hg (d_ij + d_ji) / 2 x_ij: d_ij + d_ji is the error of the
   // averaged gradient (F_i + F_j) X_ij / 2 - x_ij along the pair.
   const S hourglass_stiffness = S(0.5) * config_.hourglass_coefficient * material_.youngs_modulus;
-  const S h = m.smoothing_length;
+  const S h = model_.smoothing_length;
   const S rho_c = density_scaled_ * wave_speed_;
-  for (std::size_t i = 0; i < size(); ++i) {
+  const S h2_eps = S(0.01) * h * h;
+  const S alpha = -config_.viscosity_linear;
+  const S rho_beta = density_scaled_ * config_.viscosity_quadratic;
+  for (std::size_t i = begin; i < end; ++i) {
     const Vec<S, Dim> xi = state_.x[i];
-    const Vec<S, Dim> vi = state_.v[i];
-    Vec<S, Dim> f = q_[i] * m.gradient_sum[i];
-    for (std::uint32_t p = m.pair_begin[i]; p < m.pair_begin[i + 1]; ++p) {
-      const auto j = static_cast<std::size_t>(m.pair_j[p]);
-      if constexpr (kImages) {
-        f -= m.pair_sign[p].cwiseProduct(q_[j] * m.pair_g_rev[p]);
-      } else {
-        f.noalias() -= q_[j] * m.pair_g_rev[p];
+    const Vec<S, Dim> vi = v[i];
+    std::array<Lane<S>, Dim> sum;  // lanes of sum_p sign .* (Q_j g_rev) + pair force x_ij
+    sum.fill(ZeroLane<S>());
+    for (std::uint32_t s = ps.begin[i]; s < ps.begin[i + 1]; s += kWidth) {
+      const std::int32_t* const J = &ps.j[s];
+      std::array<Lane<S>, Dim> g_rev;
+      for (int b = 0; b < Dim; ++b)
+        g_rev[b] = LoadLane(&ps.g_rev[b][s]);
+      for (int a = 0; a < Dim; ++a) {
+        auto qj = [q, a](int b) { return [q, a, b](std::int32_t j) { return q[j](a, b); }; };
+        Lane<S> qg = GatherLane<S>(J, qj(0)) * g_rev[0];
+        for (int b = 1; b < Dim; ++b)
+          qg += GatherLane<S>(J, qj(b)) * g_rev[b];
+        if constexpr (kImages) {
+          sum[a] += LoadLane(&ps.sign[a][s]) * qg;
+        } else {
+          sum[a] += qg;
+        }
       }
       if constexpr (kHourglass || kViscosity) {
-        Vec<S, Dim> xij = state_.x[j];
-        if constexpr (kImages) {
-          xij = m.pair_sign[p].cwiseProduct(xij) + top_plane_ * m.pair_offset_unit[p];
-        }
-        xij -= xi;
-        S pair_force = S(0);  // along x_ij, divided by |x_ij| [N/m]
+        const std::array<Lane<S>, Dim> xij = PairVectors<kImages>(s, xi);
+        Lane<S> pair_force = ZeroLane<S>();  // along x_ij, divided by |x_ij| [N/m]
         if constexpr (kHourglass) {
-          pair_force += hourglass_stiffness * m.pair_hourglass_weight[p] *
-                        (pair_error_[p] + pair_error_[m.pair_reverse[p]]);
+          const Lane<S> reverse_error =
+              GatherLane<S>(&ps.reverse[s], [error](std::uint32_t r) { return error[r]; });
+          pair_force += (hourglass_stiffness * LoadLane(&ps.hourglass_weight[s])) *
+                        (LoadLane(&error[s]) + reverse_error);
         }
         if constexpr (kViscosity) {
-          Vec<S, Dim> vij = state_.v[j];
-          if constexpr (kImages) {
-            vij = m.pair_sign[p].cwiseProduct(vij) + top_plane_velocity_ * m.pair_offset_unit[p];
+          Lane<S> vdotx = ZeroLane<S>(), r2 = LoadLane(&ps.empty[s]);  // 1 in an empty slot
+          for (int a = 0; a < Dim; ++a) {
+            Lane<S> vj = GatherLane<S>(J, [v, a](std::int32_t j) { return v[j][a]; });
+            if constexpr (kImages) {
+              vj = LoadLane(&ps.sign[a][s]) * vj +
+                   top_plane_velocity_ * LoadLane(&ps.offset_unit[a][s]);
+            }
+            vdotx += (vj - vi[a]) * xij[a];
+            r2 += xij[a] * xij[a];
           }
-          const S vdotx = (vij - vi).dot(xij);
-          if (vdotx < S(0)) {
-            const S r2 = xij.squaredNorm();
-            const S mu = h * vdotx / (r2 + S(0.01) * h * h);  // [m/s]
-            const S pi = rho_c * (-config_.viscosity_linear * mu) +
-                         density_scaled_ * config_.viscosity_quadratic * mu * mu;  // [Pa]
-            pair_force += pi * m.pair_viscosity_weight[p] / sqrt(r2);
+          auto monaghan = [&]() -> Lane<S> {                               // approaching pairs only
+            const Lane<S> mu = h * vdotx / (r2 + h2_eps);                  // [m/s]
+            const Lane<S> pi = rho_c * (alpha * mu) + rho_beta * mu * mu;  // [Pa]
+            return pi * LoadLane(&ps.viscosity_weight[s]) / LaneSqrt<S>(r2);
+          };
+          if constexpr (kWidth == 1) {
+            if (vdotx < S(0)) pair_force += monaghan();  // fixed point: no range risked
+          } else {
+            pair_force += WhereLess<S>(vdotx, ZeroLane<S>(), monaghan());
           }
         }
-        f -= pair_force * xij;
+        for (int a = 0; a < Dim; ++a)
+          sum[a] += pair_force * xij[a];
       }
     }
-    if (m.geometry == Geometry::kAxisymmetric) f[0] -= hoop_[i];
+    Vec<S, Dim> f = q[i] * model_.gradient_sum[i];
+    for (int a = 0; a < Dim; ++a)
+      f[a] -= LaneSum<S>(sum[a]);
+    if (model_.geometry == Geometry::kAxisymmetric) f[0] -= hoop_[i];
     state_.f[i] = f + mass_[i] * body_acceleration_;
   }
 }
@@ -268,32 +384,34 @@ void TlsphSolver<S, Dim>::ComputeForces() {
   const bool viscosity = config_.viscosity_linear != S(0) || config_.viscosity_quadratic != S(0);
   // Dispatch once per step to the loop specialised for this configuration.
   const int key = (hourglass ? 4 : 0) + (viscosity ? 2 : 0) + (model_.has_images ? 1 : 0);
-  switch (key) {
-    case 0:
-      ComputeInternalForces<false, false, false>();
-      break;
-    case 1:
-      ComputeInternalForces<false, false, true>();
-      break;
-    case 2:
-      ComputeInternalForces<false, true, false>();
-      break;
-    case 3:
-      ComputeInternalForces<false, true, true>();
-      break;
-    case 4:
-      ComputeInternalForces<true, false, false>();
-      break;
-    case 5:
-      ComputeInternalForces<true, false, true>();
-      break;
-    case 6:
-      ComputeInternalForces<true, true, false>();
-      break;
-    default:
-      ComputeInternalForces<true, true, true>();
-      break;
-  }
+  ForEachParticleRange([this, key](int, std::size_t begin, std::size_t end) {
+    switch (key) {
+      case 0:
+        ComputeInternalForces<false, false, false>(begin, end);
+        break;
+      case 1:
+        ComputeInternalForces<false, false, true>(begin, end);
+        break;
+      case 2:
+        ComputeInternalForces<false, true, false>(begin, end);
+        break;
+      case 3:
+        ComputeInternalForces<false, true, true>(begin, end);
+        break;
+      case 4:
+        ComputeInternalForces<true, false, false>(begin, end);
+        break;
+      case 5:
+        ComputeInternalForces<true, false, true>(begin, end);
+        break;
+      case 6:
+        ComputeInternalForces<true, true, false>(begin, end);
+        break;
+      default:
+        ComputeInternalForces<true, true, true>(begin, end);
+        break;
+    }
+  });
 }
 
 // Eq. (28), split in two half kicks (velocity Verlet, equivalent to the leapfrog). In fixed
@@ -301,20 +419,24 @@ void TlsphSolver<S, Dim>::ComputeForces() {
 // the impulse f dt/2 is formed first and divided by the mass, each rounded once.
 template <typename S, int Dim>
 void TlsphSolver<S, Dim>::Kick(S half_dt) {
-  if constexpr (ScalarTraits<S>::kFixedPoint) {
-    for (std::size_t i = 0; i < size(); ++i)
-      state_.v[i] += (half_dt * state_.f[i]) / mass_[i];
-  } else {
-    for (std::size_t i = 0; i < size(); ++i)
-      state_.v[i] += (half_dt / mass_[i]) * state_.f[i];
-  }
+  ForEachParticleRange([this, half_dt](int, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      if constexpr (ScalarTraits<S>::kFixedPoint) {
+        state_.v[i] += (half_dt * state_.f[i]) / mass_[i];
+      } else {
+        state_.v[i] += (half_dt / mass_[i]) * state_.f[i];
+      }
+    }
+  });
 }
 
 // Eq. (29).
 template <typename S, int Dim>
 void TlsphSolver<S, Dim>::Drift(S dt) {
-  for (std::size_t i = 0; i < size(); ++i)
-    state_.x[i] += dt * state_.v[i];
+  ForEachParticleRange([this, dt](int, std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i)
+      state_.x[i] += dt * state_.v[i];
+  });
 }
 
 template <typename S, int Dim>

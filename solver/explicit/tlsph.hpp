@@ -20,10 +20,13 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "solver/core/reference_model.hpp"
+#include "solver/core/thread_team.hpp"
+#include "solver/explicit/pair_slots.hpp"
 #include "solver/materials/elastic.hpp"
 #include "solver/materials/plasticity.hpp"
 
@@ -50,7 +53,12 @@ struct SolverConfig {
   S viscosity_quadratic = S(0);      // Monaghan beta [-]
   S min_jacobian = S(0.05);          // J below this is reported as kJacobianOutOfRange
   S max_jacobian = S(20);            // J above this likewise
+  // Threads of Step() [1, kMaxThreads], the caller's included; the results are the same bits for
+  // any count (every loop is a gather over a static partition of the particles).
+  int threads = 1;
 };
+
+inline constexpr int kMaxThreads = 16;
 
 enum class StepStatus : std::uint8_t {
   kOk = 0,
@@ -181,18 +189,23 @@ class TlsphSolver {
 
  private:
   void ThrowOnSetUpOverflow() const;
+  void SetUpThreads();
+  // Runs body(member, begin, end) over [0, size()) split among the team's members (the whole
+  // range at once without a team); a fixed-point overflow on a worker reaches the caller's status.
+  template <typename Body>
+  void ForEachParticleRange(Body&& body);
   void ComputeDeformationGradient();
+  template <bool kImages>
+  void ComputeDeformationGradient(std::size_t begin, std::size_t end);
   StepReport UpdateStress(S dt);
-  void ComputeHourglassErrors(std::size_t i, const Mat<S, Dim> Fi);
-  // x_ij = image(x_j) - x_i of pair p [m].
-  Vec<S, Dim> PairVector(std::uint32_t p, const Vec<S, Dim>& xi) const {
-    const auto j = static_cast<std::size_t>(model_.pair_j[p]);
-    if (!model_.has_images) return state_.x[j] - xi;
-    return model_.pair_sign[p].cwiseProduct(state_.x[j]) + top_plane_ * model_.pair_offset_unit[p] -
-           xi;
-  }
+  StepReport UpdateStress(S dt, std::size_t begin, std::size_t end);
+  template <bool kImages>
+  void ComputeHourglassErrors(std::size_t i, const Mat<S, Dim>& Fi);
+  // x_ij = image(x_j) - x_i [m] of the lane group of slots starting at `slot`, per component.
+  template <bool kImages>
+  std::array<Lane<S>, Dim> PairVectors(std::uint32_t slot, const Vec<S, Dim>& xi) const;
   template <bool kHourglass, bool kViscosity, bool kImages>
-  void ComputeInternalForces();
+  void ComputeInternalForces(std::size_t begin, std::size_t end);
   void ComputeForces();
   void Kick(S half_dt);
   void Drift(S dt);
@@ -212,12 +225,55 @@ class TlsphSolver {
   // Scratch, sized once.
   std::vector<Mat<S, Dim>> q_;  // V0_i P_i, in-plane block [N m]
   std::vector<S> hoop_;         // V0_i P_tt,i / R_i [N] (axisymmetry)
-  std::vector<S> pair_error_;   // (F_i X_ij - x_ij) . x_ij / |x_ij|^2 per pair [-]
+  PairSlots<S, Dim> slots_;     // the pairs in the lane loops' layout
+  std::vector<S> pair_error_;   // (F_i X_ij - x_ij) . x_ij / |x_ij|^2 per pair slot [-]
   std::vector<Mat3<S>> F_old_;  // F and P at the start of the step, for the work integral
   std::vector<Mat3<S>> P_old_;
+  // Threads: the team (none for one thread), member m's particles [partition_[m],
+  // partition_[m + 1]), and each member's step report and fixed-point status of the last loop.
+  std::unique_ptr<ThreadTeam> team_;
+  std::vector<std::size_t> partition_;
+  std::vector<StepReport> member_report_;
+  std::vector<FixedPointStatus> member_status_;
 };
 
 // ---- templates that take the caller's functors ----
+
+template <typename S, int Dim>
+template <typename Body>
+void TlsphSolver<S, Dim>::ForEachParticleRange(Body&& body) {
+  if (!team_) {
+    body(0, std::size_t(0), size());
+    return;
+  }
+  using Scalar = ScalarTraits<S>;
+  const char* quantity = Scalar::kFixedPoint ? FixedStatus().current : nullptr;
+  auto task = [&](int member) {
+    const auto m = static_cast<std::size_t>(member);
+    if constexpr (Scalar::kFixedPoint) {
+      if (member > 0) {
+        ClearFixedStatus();
+        SetFixedQuantity(quantity);
+      }
+    }
+    body(member, partition_[m], partition_[m + 1]);
+    if constexpr (Scalar::kFixedPoint) {
+      if (member > 0) member_status_[m] = FixedStatus();
+    }
+  };
+  team_->Run(task);
+  if constexpr (Scalar::kFixedPoint) {
+    // The first member (lowest particles) that overflowed, unless the caller already had: the
+    // status a single thread would have raised.
+    for (std::size_t m = 1; m < member_status_.size() && !FixedStatus().overflow; ++m) {
+      if (member_status_[m].overflow) {
+        FixedStatus().overflow = true;
+        FixedStatus().operation = member_status_[m].operation;
+        FixedStatus().quantity = member_status_[m].quantity;
+      }
+    }
+  }
+}
 
 template <typename S, int Dim>
 template <typename Displacement, typename Velocity>

@@ -291,6 +291,7 @@ SolverConfig<S> ToModelUnits(const SolverConfig<double>& c) {
   f.viscosity_quadratic = To<S>(c.viscosity_quadratic, 1, "solver.viscosity_quadratic");
   f.min_jacobian = To<S>(c.min_jacobian, 1, "solver.min_jacobian");
   f.max_jacobian = To<S>(c.max_jacobian, 1, "solver.max_jacobian");
+  f.threads = c.threads;
   return f;
 }
 

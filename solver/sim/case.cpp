@@ -487,6 +487,15 @@ void ReadSolver(const Section& s, solver::PressConfig<double>& press) {
   sc.max_jacobian = s.OptionalNumber(
                          "max_jacobian", [](double v) { return v > 1.0; }, "a Jacobian > 1")
                         .value_or(sc.max_jacobian);
+  if (s.Node("threads")) {
+    sc.threads = s.Integer("threads", 1, solver::kMaxThreads);
+    // Only the explicit total-Lagrangian Step() runs on a team of threads.
+    if (sc.threads > 1 && (ul || implicit)) {
+      s.Bad(*s.Node("threads"), "threads",
+            "1 unless formulation = \"total-lagrangian\" and integration = \"explicit\" (only "
+            "the explicit total-Lagrangian step runs on several threads)");
+    }
+  }
   press.wave_speed_over_ram_speed =
       s.OptionalNumber("wave_speed_over_ram_speed", NonNegative,
                        "a wave speed over ram speed >= 0 (0 = no mass scaling)")
@@ -612,12 +621,13 @@ Case ParseCase(std::string_view text, const std::string& source_name,
                file, base_dir, c);
   std::string scalar_at;  // where [solver] scalar stands, for its errors
   if (const toml::table* t = TableOf(root, "solver", false, file)) {
-    const Section s(*t, "solver", file,
-                    {"scalar", "formulation", "integration", "max_increment_percent",
-                     "extrapolate_below_percent", "kernel", "h_over_dx", "cfl",
-                     "hourglass_coefficient", "viscosity_linear", "viscosity_quadratic",
-                     "min_jacobian", "max_jacobian", "wave_speed_over_ram_speed",
-                     "artificial_stress", "neighbour_capacity_factor", "cell_capacity_factor"});
+    const Section s(
+        *t, "solver", file,
+        {"scalar", "formulation", "integration", "max_increment_percent",
+         "extrapolate_below_percent", "kernel", "h_over_dx", "cfl", "hourglass_coefficient",
+         "viscosity_linear", "viscosity_quadratic", "min_jacobian", "max_jacobian",
+         "wave_speed_over_ram_speed", "artificial_stress", "neighbour_capacity_factor",
+         "cell_capacity_factor", "threads"});
     ReadSolver(s, c.press);
     c.scalar = ReadScalar(s);
     if (const toml::node* n = s.Node("scalar")) scalar_at = At(file.name, n->source());

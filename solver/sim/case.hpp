@@ -56,6 +56,8 @@
 //   min_jacobian = 0.05              # det F below this stops the run [-]
 //   max_jacobian = 20.0              # det F above this stops the run [-]
 //   wave_speed_over_ram_speed = 200  # quasi-static mass scaling target, 0 = none [-]
+//   threads = 1                      # threads of the explicit total-Lagrangian step, in
+//                                    #   [1, 16]; the same bits for any count (issue 18)
 //   artificial_stress = 0.0          # updated-lagrangian only: Monaghan's epsilon in [0, 1] [-]
 //   neighbour_capacity_factor = 2.0  # updated-lagrangian only: neighbours per particle, times
 //                                    #   the largest initial count, in [1, 100] [-]

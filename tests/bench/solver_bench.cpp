@@ -63,10 +63,31 @@ void BM_Step_Axisym(benchmark::State& bench) {
   RunSteps<S, 2>(bench, MakeAxisymmetricCylinder<S>(radius, S(2) * radius, dx), SolverConfig<S>{});
 }
 
+// The same 4,608-particle billet on 1 and 2 threads (SolverConfig::threads); wall-clock time,
+// since the workers' CPU time is not the caller's.
+template <typename S>
+void BM_Step_3D_Threads(benchmark::State& bench) {
+  const S radius = S(0.0127 * kLengthUnit<S>), dx = radius / S(9);
+  SolverConfig<S> config;
+  config.kernel.h_over_dx = S(1.05);
+  config.threads = static_cast<int>(bench.range(0));
+  RunSteps<S, 3>(bench, MakeCylinder3D<S>(radius, S(2) * radius, dx), config);
+}
+
 BENCHMARK(BM_Step_3D<double>)->Name("BM_Step_3D_double")->Arg(9)->Arg(2);
 BENCHMARK(BM_Step_3D<float>)->Name("BM_Step_3D_float")->Arg(9)->Arg(2);
 BENCHMARK(BM_Step_Axisym<double>)->Name("BM_Step_Axisym_double")->Arg(9)->Arg(2);
 BENCHMARK(BM_Step_Axisym<float>)->Name("BM_Step_Axisym_float")->Arg(9)->Arg(2);
+BENCHMARK(BM_Step_3D_Threads<double>)
+    ->Name("BM_Step_3D_double_threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime();
+BENCHMARK(BM_Step_3D_Threads<float>)
+    ->Name("BM_Step_3D_float_threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime();
 BENCHMARK(BM_Step_3D<Fixed>)->Name("BM_Step_3D_fixed")->Arg(9)->Arg(2);
 BENCHMARK(BM_Step_Axisym<Fixed>)->Name("BM_Step_Axisym_fixed")->Arg(9)->Arg(2);
 

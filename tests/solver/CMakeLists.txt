@@ -16,9 +16,14 @@ forgetwin_add_test(NAME test_flow_stress SOURCES materials/flow_stress_test.cpp 
 
 # Reference model: neighbour pairs, corrected gradients, kernels (issue 3).
 forgetwin_add_test(NAME test_reference_model SOURCES core/reference_model_test.cpp LIBS ft_solver LABELS unit)
+# The lanes of the pair loops: width, sum order, padded slots, F against a plain sum (issue 18).
+forgetwin_add_test(NAME test_lanes SOURCES core/lanes_test.cpp LIBS ft_solver LABELS unit)
 
 # The total-Lagrangian solver: conservation, energy, oscillating plate, axisymmetry (issue 3).
 forgetwin_add_test(NAME test_tlsph SOURCES explicit/tlsph_test.cpp LIBS ft_solver LABELS verification)
+# Step() on a team of threads: the bits of one thread, reports, no allocation (issue 18).
+forgetwin_add_test(NAME test_tlsph_threads SOURCES explicit/tlsph_threads_test.cpp LIBS ft_solver
+  LABELS unit)
 
 # The classical updated-Lagrangian solver beside the total-Lagrangian one: patch test, momentum,
 # vibration against TL, capacities, determinism, tensile instability (issue 8).
@@ -63,11 +68,13 @@ forgetwin_add_test(NAME test_calculix_comparison SOURCES implicit/calculix_compa
 set(FIXED_GOLDEN_SOURCES
   ${PROJECT_SOURCE_DIR}/tests/solver/scalar/fixed_golden_main.cpp
   ${PROJECT_SOURCE_DIR}/solver/core/reference_model.cpp
+  ${PROJECT_SOURCE_DIR}/solver/core/thread_team.cpp
   ${PROJECT_SOURCE_DIR}/solver/explicit/tlsph.cpp)
 set(FIXED_GOLDEN_FILE ${PROJECT_SOURCE_DIR}/tests/golden/fixed-point-table1.csv)
 add_executable(forge-fixed-golden ${FIXED_GOLDEN_SOURCES})
 target_include_directories(forge-fixed-golden PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(forge-fixed-golden PRIVATE Eigen3::Eigen forgetwin_strict)
+find_package(Threads REQUIRED)
+target_link_libraries(forge-fixed-golden PRIVATE Eigen3::Eigen Threads::Threads forgetwin_strict)
 add_test(NAME fixed_golden_this_build COMMAND forge-fixed-golden --compare ${FIXED_GOLDEN_FILE})
 set_tests_properties(fixed_golden_this_build PROPERTIES LABELS verification TIMEOUT 300)
 
@@ -77,7 +84,7 @@ if(NOT FORGETWIN_SANITIZE)
   # The project's determinism flags (no contraction, no fast math); warnings are the main
   # build's business (Clang 14 is stricter about sign conversions than the code is written for).
   set(FIXED_GOLDEN_FLAGS -std=c++20 -I${PROJECT_SOURCE_DIR} -isystem ${FIXED_GOLDEN_EIGEN}
-    -ffp-contract=off -fno-fast-math)
+    -ffp-contract=off -fno-fast-math -pthread)
   # forgetwin_fixed_golden_variant(NAME COMPILER "FLAGS" [RUNNER...]): builds the probe with
   # COMPILER and FLAGS and adds the test fixed_golden_NAME comparing its output with the golden.
   function(forgetwin_fixed_golden_variant name compiler flags)
@@ -93,18 +100,18 @@ if(NOT FORGETWIN_SANITIZE)
     set_tests_properties(fixed_golden_${name} PROPERTIES LABELS "verification;bit-identity"
       TIMEOUT 600)
   endfunction()
-  forgetwin_fixed_golden_variant(gcc-O0 ${CMAKE_CXX_COMPILER} "-O0 -march=x86-64-v2")
+  forgetwin_fixed_golden_variant(gcc-O0 ${CMAKE_CXX_COMPILER} "-O0 -march=x86-64-v2 -Wno-psabi")
   find_program(FORGETWIN_CLANGXX NAMES clang++ clang++-14)
   find_program(FORGETWIN_AARCH64_GXX aarch64-linux-gnu-g++)
   find_program(FORGETWIN_QEMU_AARCH64 qemu-aarch64)
   if(FORGETWIN_CLANGXX)
-    forgetwin_fixed_golden_variant(clang-O2 ${FORGETWIN_CLANGXX} "-O2 -march=x86-64-v2")
+    forgetwin_fixed_golden_variant(clang-O2 ${FORGETWIN_CLANGXX} "-O2 -march=x86-64-v2 -Wno-psabi")
   else()
     message(WARNING "clang++ not found: fixed_golden_clang-O2 is not built (scripts/setup.sh)")
   endif()
   if(FORGETWIN_AARCH64_GXX AND FORGETWIN_QEMU_AARCH64)
     # Static, so that qemu needs no aarch64 sysroot at run time.
-    forgetwin_fixed_golden_variant(aarch64-O2 ${FORGETWIN_AARCH64_GXX} "-O2 -static"
+    forgetwin_fixed_golden_variant(aarch64-O2 ${FORGETWIN_AARCH64_GXX} "-O2 -static -Wno-psabi"
       ${FORGETWIN_QEMU_AARCH64})
     set_tests_properties(fixed_golden_aarch64-O2 PROPERTIES LABELS "verification;bit-identity;aarch64")
   else()

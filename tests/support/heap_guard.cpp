@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <malloc.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstddef>
 #include <cstdlib>
@@ -22,9 +23,12 @@ namespace {
 
 // Constant-initialised and trivially destructible: no TLS init guard, no TLS wrapper call.
 __attribute__((tls_model("initial-exec"))) thread_local std::int64_t t_allocation_count = 0;
+// Every thread's, for code that runs on threads of its own (the solver's thread team).
+constinit std::atomic<std::int64_t> g_process_allocation_count{0};
 
 void CountAllocation() noexcept {
   ++t_allocation_count;
+  g_process_allocation_count.fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace
@@ -248,6 +252,10 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 }
 
 namespace forgetwin::test {
+
+std::int64_t ProcessAllocationCount() {
+  return g_process_allocation_count.load(std::memory_order_relaxed);
+}
 
 std::int64_t AllocationCount() {
   return t_allocation_count;

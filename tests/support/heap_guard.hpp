@@ -26,6 +26,9 @@ namespace forgetwin::test {
 // by the calling thread since it started. Allocation-free and lock-free.
 std::int64_t AllocationCount();
 
+// The same over every thread of the process: for code that hands work to threads of its own.
+std::int64_t ProcessAllocationCount();
+
 // Records the calling thread's AllocationCount() when made; when destroyed, adds a non-fatal
 // GoogleTest failure, reported at the place where the guard was made, if the thread allocated in
 // between. Allocations by other threads are not counted. Use it on one thread only.

@@ -433,6 +433,21 @@ TEST(ReadCase, FixedScalarRefusesHeatAndTheImplicitIntegratorAtTheScalarKey) {
       << implicit;
 }
 
+// [solver] threads: one by default, read as given, refused out of range and where no threaded
+// step runs (issue 18).
+TEST(ReadCase, ThreadsAreReadAndRefusedWhereOnlyOneThreadRuns) {
+  EXPECT_EQ(ParseCase(kGood, "case.toml", kCases).press.solver.threads, 1);
+  EXPECT_EQ(ParseCase(kGood + "[solver]\nthreads = 2\n", "case.toml", kCases).press.solver.threads,
+            2);
+  const std::string zero = ErrorOf(kGood + "[solver]\nthreads = 0\n");
+  EXPECT_NE(zero.find("solver.threads = 0"), std::string::npos) << zero;
+  EXPECT_NE(zero.find("an integer in [1, 16]"), std::string::npos) << zero;
+  const std::string implicit =
+      ErrorOf(kGood + "[solver]\nintegration = \"implicit-quasi-static\"\nthreads = 2\n");
+  EXPECT_NE(implicit.find("solver.threads = 2"), std::string::npos) << implicit;
+  EXPECT_NE(implicit.find("integration = \"explicit\""), std::string::npos) << implicit;
+}
+
 // A value the Q31.32 range cannot hold in mm-ms-g is refused naming its key.
 TEST(ReadCase, FixedScalarRefusesAValueOutsideItsRange) {
   const std::string big =
