@@ -9,7 +9,7 @@
 # apt through a private deb-src list (no system file is touched), unpacked with dpkg-source and
 # built once, serial (BUILD_MPI=off, no OpenMP), MACHDYN only, Release (CMake's -O3 -DNDEBUG, no
 # -march), into the cache (default ${XDG_CACHE_HOME:-$HOME/.cache}/forgetwin/lammps: src/, build/,
-# run/); nothing of LAMMPS goes into the repository. The build takes about 11 minutes on one core
+# run/); nothing of LAMMPS goes into the repository. The build takes about 9 minutes on one core
 # of this machine and needs libeigen3-dev (scripts/setup.sh installs it).
 #
 # The same problem in both:
@@ -86,7 +86,7 @@ Options:
   --build-dir DIR  this project's CMake build tree (default build; configured with
                    'cmake --preset release' when it is build/ and absent); target
                    bench_solver is built, or brought up to date, there
-  --jobs N         parallel jobs for both builds (default 1; LAMMPS takes about 11 min at 1)
+  --jobs N         parallel jobs for both builds (default 1; LAMMPS takes about 9 min at 1)
   --rounds N       rounds of LAMMPS then ForgeTwin (default 3); the table gives medians
   --steps N        LAMMPS time steps per round (default 1000; about 12 s)
   --min-time S     Google Benchmark's --benchmark_min_time per benchmark (default 2)
@@ -138,12 +138,16 @@ fetch_lammps() {
     -o "Dir::State::Lists=$apt/lists" -o "Dir::Cache=$apt/cache" -o APT::Sandbox::User=root)
   apt-get "${opts[@]}" -q update
   (cd "$CACHE/dl" && apt-get "${opts[@]}" -q source --download-only lammps)
+  # apt checked the files against the Sources index that the archive key signs; dpkg-source's
+  # warning that it cannot check the uploader's signature (no debian-keyring) goes to its log.
+  # Unpacked inside dl/, where the tarballs are (elsewhere it copies the 80 MB tarball there).
   local dsc
-  dsc=$(ls "$CACHE"/dl/lammps_*.dsc | tail -n 1)
-  rm -rf "$CACHE/src" "$CACHE/src.partial"
-  dpkg-source -x "$dsc" "$CACHE/src.partial" > "$CACHE/dl/dpkg-source.log"
-  mv "$CACHE/src.partial" "$CACHE/src"
-  basename "$dsc" > "$CACHE/src/.complete"
+  dsc=$(cd "$CACHE/dl" && ls lammps_*.dsc | tail -n 1)
+  rm -rf "$CACHE/src" "$CACHE/dl/src"
+  (cd "$CACHE/dl" && dpkg-source -x "$dsc" src > dpkg-source.log 2>&1) \
+    || { cat "$CACHE/dl/dpkg-source.log" >&2 && exit 1; }
+  mv "$CACHE/dl/src" "$CACHE/src"
+  echo "$dsc" > "$CACHE/src/.complete"
 }
 
 # 2. One serial build with MACHDYN only; reused while build/lmp exists.
