@@ -251,11 +251,12 @@ thermo_style    custom step time ke
 thermo          {steps}
 run             {steps}
 """)
-print(f"{len(pos)} {dt!r}")
+print(f"lammps-compare: {len(pos)} particles, dx = {dx:.6g} m, h = {h:.6g} m, dt = {dt:.6g} s")
 PY
 
 # 4. The rounds, each pinned to core $CPU: LAMMPS, then both benchmarks.
 bench=$BUILD/tests/bench/bench_solver
+cut -d ' ' -f 1-3 /proc/loadavg > "$RUN/loadavg.start"
 for r in $(seq 1 "$ROUNDS"); do
   echo "lammps-compare: round $r of $ROUNDS: LAMMPS ($STEPS steps)"
   (cd "$RUN" && taskset -c "$CPU" "$LMP" -in in.cylinder -log "log.$r" > "screen.$r" 2>&1) \
@@ -265,6 +266,7 @@ for r in $(seq 1 "$ROUNDS"); do
     --benchmark_min_time="$MIN_TIME" --benchmark_out="$RUN/bench.$r.json" \
     --benchmark_out_format=json > "$RUN/bench.$r.txt" 2>&1
 done
+cut -d ' ' -f 1-3 /proc/loadavg > "$RUN/loadavg.end"
 
 # 5. The table, and the check that both ran the same problem.
 python3 - "$RUN" "$ROUNDS" << 'PY'
@@ -309,6 +311,8 @@ print(f"neighbours per particle: LAMMPS {r0['lammps_neigh']:.4g}, ForgeTwin "
       f"{r0['double_neigh']:.4g} (counter 'neighbours')")
 print(f"LAMMPS neighbour list builds in the loop: {', '.join(str(r['builds']) for r in rows)}; "
       f"kinetic energy {r0['ke'][0]:.4g} J at step 0, {r0['ke'][1]:.4g} J at the end")
+print(f"load average (1, 5, 15 min) of the machine: {open(f'{run}/loadavg.start').read().strip()} "
+      f"before the rounds, {open(f'{run}/loadavg.end').read().strip()} after")
 print()
 print("round  LAMMPS [p-steps/s] (CPU %)  double (CPU %)        float (CPU %)")
 for i, r in enumerate(rows, 1):
