@@ -49,9 +49,12 @@
 #     the hourglass error per particle, a CFL time step per particle, the energy rate;
 #   - scalar and flags: LAMMPS is double only, built -O3 with CMake's defaults for x86-64; the
 #     project is built -O3 -march=x86-64-v2 -ffp-contract=off (cmake/ForgeTwinFlags.cmake);
-#   - timing: LAMMPS's rate is N x steps / "Loop time" (wall clock, set-up excluded); the
-#     project's is Google Benchmark's items_per_second (CPU time of the timed loop). The CPU
-#     share of each run is printed so that a round on a busy machine shows.
+#   - timing: LAMMPS's run is timed by its own "Loop time" (wall clock, set-up excluded) and
+#     "% CPU use" (the loop's CPU time over it); the project's by Google Benchmark, whose
+#     items_per_second is per CPU second of the timed loop. Both are reported per CPU second
+#     (the ratio's main figure: a process that another one pushes off the core is not charged
+#     for the wait) and per wall second, with each run's CPU share; on a quiet machine the two
+#     agree. On a busy one the core's sibling and the shared caches still slow both down.
 #
 # Usage: scripts/lammps-compare.sh [--cache DIR] [--build-dir DIR] [--jobs N] [--rounds N]
 #                                  [--steps N] [--min-time S] [--cpu N] [--build-only]
@@ -77,8 +80,9 @@ Runs the same elastic cylinder (4,608 particles, 32 neighbours inside, aluminium
 viscosity, hourglass control) in LAMMPS's MACHDYN (pair style smd/tlsph, built once from
 Debian ${SUITE}'s source package) and in this project's bench_solver
 (BM_Step_3D_double/9, BM_Step_3D_float/9), each pinned to one core, alternating, and prints
-particle-steps per second per round, the medians and the ratios to LAMMPS. The header of
-this script lists every difference between the two runs that remains.
+particle-steps per second (per CPU second and per wall second) per round, the medians and
+the ratios to LAMMPS. The header of this script lists every difference between the two runs
+that remains. Run files (data, input, logs, JSON) are kept in the cache's run/.
 
 Options:
   --cache DIR      where LAMMPS's source, build and run files go
@@ -88,7 +92,7 @@ Options:
                    bench_solver is built, or brought up to date, there
   --jobs N         parallel jobs for both builds (default 1; LAMMPS takes about 9 min at 1)
   --rounds N       rounds of LAMMPS then ForgeTwin (default 3); the table gives medians
-  --steps N        LAMMPS time steps per round (default 1000; about 12 s)
+  --steps N        LAMMPS time steps per round (default 1000: 12 to 25 s)
   --min-time S     Google Benchmark's --benchmark_min_time per benchmark (default 2)
   --cpu N          the core that both run on, with taskset (default 0)
   --build-only     fetch and build LAMMPS and bench_solver, then stop
@@ -287,11 +291,15 @@ for r in range(1, rounds + 1):
     ke0, ke1 = float(thermo[0][2]), float(thermo[-1][2])
     if not (math.isfinite(ke1) and ke1 < 10 * ke0):
         sys.exit(f"lammps-compare: LAMMPS round {r} is not stable: kinetic energy {ke0:g} -> {ke1:g} J")
-    row = {"lammps": atoms * steps / loop, "lammps_cpu": cpu, "lammps_atoms": atoms,
-           "lammps_neigh": neigh, "builds": builds, "ke": (ke0, ke1)}
+    # Rates per CPU second (Google Benchmark's items_per_second is per CPU second of the timed
+    # loop; LAMMPS's "% CPU use" is its loop's CPU time over its wall time) and per wall second.
+    wall = atoms * steps / loop
+    row = {"lammps_wall": wall, "lammps_cpu_rate": wall * 100 / cpu, "lammps_cpu": cpu,
+           "lammps_atoms": atoms, "lammps_neigh": neigh, "builds": builds, "ke": (ke0, ke1)}
     for b in json.load(open(f"{run}/bench.{r}.json"))["benchmarks"]:
         kind = "double" if "double" in b["name"] else "float"
-        row[kind] = b["items_per_second"]
+        row[kind + "_cpu_rate"] = b["items_per_second"]
+        row[kind + "_wall"] = b["items_per_second"] * b["cpu_time"] / b["real_time"]
         row[kind + "_cpu"] = 100 * b["cpu_time"] / b["real_time"]
         row[kind + "_atoms"] = int(b["particles"])
         row[kind + "_neigh"] = b["neighbours"]
@@ -314,15 +322,21 @@ print(f"LAMMPS neighbour list builds in the loop: {', '.join(str(r['builds']) fo
 print(f"load average (1, 5, 15 min) of the machine: {open(f'{run}/loadavg.start').read().strip()} "
       f"before the rounds, {open(f'{run}/loadavg.end').read().strip()} after")
 print()
-print("round  LAMMPS [p-steps/s] (CPU %)  double (CPU %)        float (CPU %)")
+print("particle-steps/s per CPU second (per wall second, CPU share of the run)")
+print("round  LAMMPS                       double                       float")
 for i, r in enumerate(rows, 1):
-    print(f"{i:5d}  {r['lammps']:12.4g} ({r['lammps_cpu']:5.1f})     "
-          f"{r['double']:10.4g} ({r['double_cpu']:5.1f})  {r['float']:10.4g} ({r['float_cpu']:5.1f})")
-med = {k: statistics.median(r[k] for r in rows) for k in ("lammps", "double", "float")}
+    cells = [f"{r[k + '_cpu_rate']:9.3g} ({r[k + '_wall']:8.3g}, {r[k + '_cpu']:3.0f} %)"
+             for k in ("lammps", "double", "float")]
+    print(f"{i:5d}  " + "   ".join(cells))
+med = {f"{k}_{c}": statistics.median(r[f"{k}_{c}"] for r in rows)
+       for k in ("lammps", "double", "float") for c in ("cpu_rate", "wall")}
 print()
-print(f"| medians of {rounds} rounds, one core | particle-steps/s | / LAMMPS |")
-print("|---|---|---|")
-print(f"| LAMMPS smd/tlsph (double) | {med['lammps']:.3g} | 1 |")
-print(f"| ForgeTwin double | {med['double']:.3g} | {med['double'] / med['lammps']:.1f}x |")
-print(f"| ForgeTwin float | {med['float']:.3g} | {med['float'] / med['lammps']:.1f}x |")
+print(f"| medians of {rounds} rounds, one core | particle-steps/s per CPU s | / LAMMPS "
+      "| per wall s | / LAMMPS |")
+print("|---|---|---|---|---|")
+for k, name in (("lammps", "LAMMPS smd/tlsph (double)"), ("double", "ForgeTwin double"),
+                ("float", "ForgeTwin float")):
+    c, w = med[k + "_cpu_rate"], med[k + "_wall"]
+    print(f"| {name} | {c:.3g} | {c / med['lammps_cpu_rate']:.1f}x | {w:.3g} "
+          f"| {w / med['lammps_wall']:.1f}x |")
 PY
