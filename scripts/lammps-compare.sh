@@ -120,8 +120,9 @@ done
 for n in "$JOBS" "$ROUNDS" "$STEPS" "$CPU"; do
   [[ $n =~ ^[0-9]+$ ]] || { echo "lammps-compare: '$n' is not a whole number" >&2 && exit 2; }
 done
-[ "$JOBS" -ge 1 ] && [ "$ROUNDS" -ge 1 ] && [ "$STEPS" -ge 1 ] \
-  || { echo "lammps-compare: --jobs, --rounds and --steps must be >= 1" >&2 && exit 2; }
+if [ "$JOBS" -lt 1 ] || [ "$ROUNDS" -lt 1 ] || [ "$STEPS" -lt 1 ]; then
+  echo "lammps-compare: --jobs, --rounds and --steps must be >= 1" >&2 && exit 2
+fi
 mkdir -p "$CACHE"
 CACHE=$(cd "$CACHE" && pwd)
 LMP=$CACHE/build/lmp
@@ -145,8 +146,8 @@ fetch_lammps() {
   # apt checked the files against the Sources index that the archive key signs; dpkg-source's
   # warning that it cannot check the uploader's signature (no debian-keyring) goes to its log.
   # Unpacked inside dl/, where the tarballs are (elsewhere it copies the 80 MB tarball there).
-  local dsc
-  dsc=$(cd "$CACHE/dl" && ls lammps_*.dsc | tail -n 1)
+  local dscs=("$CACHE"/dl/lammps_*.dsc)
+  local dsc=${dscs[-1]##*/}
   rm -rf "$CACHE/src" "$CACHE/dl/src"
   (cd "$CACHE/dl" && dpkg-source -x "$dsc" src > dpkg-source.log 2>&1) \
     || { cat "$CACHE/dl/dpkg-source.log" >&2 && exit 1; }
@@ -187,8 +188,9 @@ build_bench() {
 fetch_lammps
 build_lammps
 build_bench
-[ "$BUILD_ONLY" = 1 ] && echo "lammps-compare: built $LMP and $BUILD/tests/bench/bench_solver" \
-  && exit 0
+if [ "$BUILD_ONLY" = 1 ]; then
+  echo "lammps-compare: built $LMP and $BUILD/tests/bench/bench_solver" && exit 0
+fi
 
 # 3. The cylinder: data file and input, generated from the same numbers as the benchmark.
 mkdir -p "$RUN"
