@@ -38,7 +38,7 @@
 #     *EOS_LINEAR + *STRENGTH_LINEAR is hypoelastic: pressure rate K tr(D) and deviator rate
 #     2 mu dev(D), integrated in the frame unrotated by a polar decomposition of F every step
 #     (*LINEAR_DEFGRAD, the hyperelastic one, is disabled in this version: "only for debugging").
-#     Both are linear elasticity at these strains (about 1e-6), but LAMMPS does more per particle;
+#     Both are linear elasticity at these strains (below 3e-4), but LAMMPS does more per particle;
 #   - kernel: the project's Wendland C2 with support 2h; smd/tlsph's is the spiky kernel
 #     (1 - r/s)^3 with support s = r_i + r_j = 2h (smd_kernels.h): same support, other weights;
 #   - gradient correction: the project stores the corrected pair gradients once (reference
