@@ -4,6 +4,38 @@
 #include <string>
 
 namespace forgetwin::solver {
+namespace {
+
+// How long a member spins on a hand-over before it sleeps in the kernel: some 50-200 us.
+// The loops of one step follow each other within microseconds, and waking a sleeping thread
+// costs far more than that on a virtual machine (measured here: ~1 ms a wake-up, which made two
+// threads 3x slower than one); a team idle between steps for longer goes to sleep.
+constexpr int kSpinsBeforeSleep = 1 << 14;
+
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
+// Returns once `value` differs from `old`: spinning first, then the futex.
+template <typename T>
+T WaitWhileEqual(const std::atomic<T>& value, T old) {
+  for (int spin = 0; spin < kSpinsBeforeSleep; ++spin) {
+    const T now = value.load(std::memory_order_acquire);
+    if (now != old) return now;
+    CpuRelax();
+  }
+  for (T now = value.load(std::memory_order_acquire);;
+       now = value.load(std::memory_order_acquire)) {
+    if (now != old) return now;
+    value.wait(old, std::memory_order_acquire);
+  }
+}
+
+}  // namespace
 
 ThreadTeam::ThreadTeam(int threads) {
   if (threads < 1) {
@@ -36,17 +68,15 @@ void ThreadTeam::RunErased(Erased task, void* context) {
   generation_.notify_all();
   task(context, 0);
   // The acquire makes the workers' writes visible to the caller.
-  for (int left = running_.load(std::memory_order_acquire); left != 0;
-       left = running_.load(std::memory_order_acquire)) {
-    running_.wait(left, std::memory_order_acquire);
+  for (int left = running_.load(std::memory_order_acquire); left != 0;) {
+    left = WaitWhileEqual(running_, left);
   }
 }
 
 void ThreadTeam::WorkerLoop(int member) {
   std::uint64_t seen = 0;
   for (;;) {
-    generation_.wait(seen, std::memory_order_acquire);
-    seen = generation_.load(std::memory_order_acquire);
+    seen = WaitWhileEqual(generation_, seen);
     if (stop_.load(std::memory_order_relaxed)) return;
     task_(context_, member);
     if (running_.fetch_sub(1, std::memory_order_acq_rel) == 1) running_.notify_one();

@@ -203,7 +203,8 @@ class TlsphSolver {
   void ComputeHourglassErrors(std::size_t i, const Mat<S, Dim>& Fi);
   // x_ij = image(x_j) - x_i [m] of the lane group of slots starting at `slot`, per component.
   template <bool kImages>
-  std::array<Lane<S>, Dim> PairVectors(std::uint32_t slot, const Vec<S, Dim>& xi) const;
+  FORGETWIN_LANE_INLINE std::array<Lane<S>, Dim> PairVectors(std::uint32_t slot,
+                                                             const Vec<S, Dim>& xi) const;
   template <bool kHourglass, bool kViscosity, bool kImages>
   void ComputeInternalForces(std::size_t begin, std::size_t end);
   void ComputeForces();

@@ -14,34 +14,34 @@ namespace forgetwin::solver {
 namespace {
 
 TEST(Lanes, WidthIsFixedPerScalarNotPerInstructionSet) {
-  EXPECT_EQ(kLaneWidth<double>, 4);
-  EXPECT_EQ(kLaneWidth<float>, 8);
+  EXPECT_EQ(kLaneWidth<double>, 2);
+  EXPECT_EQ(kLaneWidth<float>, 4);
   EXPECT_EQ(kLaneWidth<Fixed>, 1);
-  EXPECT_EQ(sizeof(Lane<double>), 32u);
-  EXPECT_EQ(sizeof(Lane<float>), 32u);
+  EXPECT_EQ(sizeof(Lane<double>), 16u);
+  EXPECT_EQ(sizeof(Lane<float>), 16u);
 }
 
 TEST(Lanes, LaneSumAddsInOnePairwiseTree) {
   // Values whose sum depends on the order: only ((l0 + l1) + (l2 + l3)) gives this result.
-  const Lane<double> v{1e16, 1.0, -1e16, 1.0};
-  const double tree = (1e16 + 1.0) + (-1e16 + 1.0);
-  const double in_order = ((1e16 + 1.0) + -1e16) + 1.0;
+  const Lane<float> v{1e8f, 1.0f, -1e8f, 1.0f};
+  const float tree = (1e8f + 1.0f) + (-1e8f + 1.0f);
+  const float in_order = ((1e8f + 1.0f) + -1e8f) + 1.0f;
   ASSERT_NE(tree, in_order);
-  EXPECT_EQ(LaneSum<double>(v), tree);
-  const Lane<float> w{1e8f, 1.0f, -1e8f, 1.0f, 3.0f, 1e8f, 1.0f, -1e8f};
-  EXPECT_EQ(LaneSum<float>(w), ((1e8f + 1.0f) + (-1e8f + 1.0f)) + ((3.0f + 1e8f) + (1.0f + -1e8f)));
+  EXPECT_EQ(LaneSum<float>(v), tree);
+  const Lane<double> w{0.1, 0.2};
+  EXPECT_EQ(LaneSum<double>(w), 0.1 + 0.2);
 }
 
 TEST(Lanes, GatherAndSelectWorkLaneByLane) {
-  const double values[] = {10, 11, 12, 13, 14, 15};
+  const float values[] = {10, 11, 12, 13, 14, 15};
   const std::int32_t index[] = {5, 0, 3, 3};
-  const Lane<double> g = GatherLane<double>(index, [&](std::int32_t j) { return values[j]; });
+  const Lane<float> g = GatherLane<float>(index, [&](std::int32_t j) { return values[j]; });
   EXPECT_EQ(g[0], 15);
   EXPECT_EQ(g[1], 10);
   EXPECT_EQ(g[2], 13);
   EXPECT_EQ(g[3], 13);
-  const Lane<double> a{-1, 2, -3, 0}, value{7, 8, 9, 10};
-  const Lane<double> w = WhereLess<double>(a, ZeroLane<double>(), value);
+  const Lane<float> a{-1, 2, -3, 0}, value{7, 8, 9, 10};
+  const Lane<float> w = WhereLess<float>(a, ZeroLane<float>(), value);
   EXPECT_EQ(w[0], 7);
   EXPECT_EQ(w[1], 0);
   EXPECT_EQ(w[2], 9);
@@ -56,9 +56,9 @@ TEST(PairSlots, EachParticlesPairsComeInOrderThenEmptySlotsThatAddNothing) {
   for (std::size_t i = 0; i < model.size(); ++i) {
     const std::uint32_t pairs = model.pair_begin[i + 1] - model.pair_begin[i];
     const std::uint32_t count = slots.begin[i + 1] - slots.begin[i];
-    EXPECT_EQ(count % 4, 0u);
+    EXPECT_EQ(count % 2, 0u);  // double: two lanes
     EXPECT_GE(count, pairs);
-    EXPECT_LT(count, pairs + 4);
+    EXPECT_LT(count, pairs + 2);
     for (std::uint32_t k = 0; k < count; ++k) {
       const std::uint32_t s = slots.begin[i] + k;
       if (k < pairs) {
