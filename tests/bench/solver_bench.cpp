@@ -2,7 +2,7 @@
 // (25.4 mm x 25.4 mm cylinder): 3-D and axisymmetric at the same spacing, float, double and the
 // fixed-point Fixed (issue 13; in its mm-ms-g units, solver/scalar/model_units.hpp).
 // items_per_second is the figure (particle-steps / s). The argument is particles across the
-// radius: 9 gives 4,572 particles in 3-D (dx = 1.41 mm).
+// radius: 9 gives 4,608 particles in 3-D (dx = 1.41 mm).
 #include <benchmark/benchmark.h>
 
 #include "solver/explicit/tlsph.hpp"
