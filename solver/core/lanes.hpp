@@ -8,8 +8,11 @@
 // order and the lanes are then added in one fixed tree (LaneSum), so the bits of a sum depend
 // on the width only. The vector type is GCC's generic vector extension, which the compiler
 // lowers to whatever the build's instruction set has (SSE on x86-64, VEX-encoded with -mavx,
-// NEON on aarch64): the same IEEE operations lane by lane, the
-// same bits on every machine and every -m flag (contraction stays off: -ffp-contract=off).
+// NEON on aarch64): the same IEEE operations lane by lane (contraction stays off:
+// -ffp-contract=off), so the lane loops' order of operations does not depend on the -m flags.
+// Tested for the fixed-point scalar only (its golden across GCC -O0/-O2, Clang and aarch64); the
+// double and float loops across instruction sets are not compared by any test yet, and the rest
+// of the step (Eigen's small-matrix code) may change order with -mavx.
 //
 // Fixed point (a class) has no vector type: its width is 1 and Lane<Fixed> is Fixed itself, so
 // the same kernels run on it one pair at a time.
