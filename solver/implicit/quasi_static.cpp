@@ -81,6 +81,8 @@ QuasiStaticSolver<S, Dim>::QuasiStaticSolver(const ReferenceModel<S, Dim>& model
   trial_P_.assign(n, Mat3<S>::Zero());
   trial_plastic_.assign(n, PlasticPoint<S>{});
   trial_dissipation_.assign(n, S(0));
+  yield0_.assign(n, S(0));
+  trial_linearisation_.assign(n, ReturnLinearisation<S>{});
   q_.assign(n, Mat<S, Dim>::Zero());
   hoop_.assign(n, S(0));
   tangent_.assign(n, Tangent::Zero());
@@ -372,23 +374,50 @@ void QuasiStaticSolver<S, Dim>::ComputeDeformationGradients() {
   }
 }
 
+template <typename S, int Dim>
+void QuasiStaticSolver<S, Dim>::ComputeYieldStresses(const State<S, Dim>& state) {
+  std::fill(trial_linearisation_.begin(), trial_linearisation_.end(), ReturnLinearisation<S>{});
+  if (!material_.flow_law) return;
+  for (std::size_t p = 0; p < model_.size(); ++p)
+    yield0_[p] =
+        Evaluate(*material_.flow_law, state.plastic[p].plastic_strain, S(0), state.temperature[p]);
+}
+
 // The stress of particle p at F over the increment from the committed state (P [Pa], plastic
-// point out, dissipation [J/m^3]); false when the return mapping did not converge.
+// point out, dissipation [J/m^3], the return's root); false when the return mapping did not
+// converge.
 template <typename S, int Dim>
 bool QuasiStaticSolver<S, Dim>::StressAt(const State<S, Dim>& state, std::size_t p,
                                          const Mat3<S>& F, S dt, Mat3<S>& P, PlasticPoint<S>& point,
-                                         S& dissipation) const {
+                                         S& dissipation,
+                                         ReturnLinearisation<S>& linearisation) const {
   point = state.plastic[p];
   dissipation = S(0);
   if (!material_.flow_law) {
     P = ElasticFirstPiola(material_.elastic_law, lame_, F);
     return true;
   }
+  // Warm started from the last iterate's root of this increment (0 at its start).
   const auto r =
-      J2ReturnMapping(lame_, *material_.flow_law, state.F[p], F, state.temperature[p], dt, point);
+      J2ReturnMappingFromYield(lame_, *material_.flow_law, state.F[p], F, state.temperature[p], dt,
+                               yield0_[p], point, 40, linearisation.dgamma);
   P = r.P;
   dissipation = r.dissipation;
+  linearisation = r.linearisation;
   return r.converged;
+}
+
+template <typename S, int Dim>
+void QuasiStaticSolver<S, Dim>::StressNearTrial(const State<S, Dim>& state, std::size_t p,
+                                                const Mat3<S>& F, S dt, Mat3<S>& P) const {
+  if (!material_.flow_law) {
+    P = ElasticFirstPiola(material_.elastic_law, lame_, F);
+    return;
+  }
+  PlasticPoint<S> point = state.plastic[p];
+  P = J2ReturnMappingNear(lame_, *material_.flow_law, state.F[p], F, state.temperature[p], dt,
+                          trial_linearisation_[p], point)
+          .P;
 }
 
 template <typename S, int Dim>
@@ -407,8 +436,8 @@ bool QuasiStaticSolver<S, Dim>::EvaluateResidual(const State<S, Dim>& state, S d
       report.particle = static_cast<std::int32_t>(p);
       return false;
     }
-    if (!StressAt(state, p, trial_F_[p], dt, trial_P_[p], trial_plastic_[p],
-                  trial_dissipation_[p])) {
+    if (!StressAt(state, p, trial_F_[p], dt, trial_P_[p], trial_plastic_[p], trial_dissipation_[p],
+                  trial_linearisation_[p])) {
       report.status = IncrementStatus::kConstitutiveFailure;
       report.particle = static_cast<std::int32_t>(p);
       return false;
@@ -607,7 +636,8 @@ void QuasiStaticSolver<S, Dim>::AssembleTangent(const State<S, Dim>& state, S dt
   const auto& m = model_;
   const int components = axisymmetric_ ? Dim * Dim + 1 : Dim * Dim;
   const S h = config_.tangent_perturbation;
-  // Material tangent dP/dF by forward differences of the return mapping, symmetrised.
+  // Material tangent dP/dF by forward differences of the return mapping, symmetrised; each
+  // perturbed return is one Newton step from the trial return's root (second order in h).
   for (std::size_t p = 0; p < m.size(); ++p) {
     Tangent& A = tangent_[p];
     A.setZero();
@@ -616,9 +646,7 @@ void QuasiStaticSolver<S, Dim>::AssembleTangent(const State<S, Dim>& state, S dt
       const int a = c < Dim * Dim ? c / Dim : 2, b = c < Dim * Dim ? c % Dim : 2;
       F(a, b) += h;
       Mat3<S> P;
-      PlasticPoint<S> point;
-      S dissipation;
-      StressAt(state, p, F, dt, P, point, dissipation);
+      StressNearTrial(state, p, F, dt, P);
       for (int r = 0; r < components; ++r) {
         const int ra = r < Dim * Dim ? r / Dim : 2, rb = r < Dim * Dim ? r % Dim : 2;
         A(r, c) = (P(ra, rb) - trial_P_[p](ra, rb)) / h;
@@ -1082,6 +1110,7 @@ IncrementReport QuasiStaticSolver<S, Dim>::Increment(State<S, Dim>& state, S dt,
   IncrementReport report;
   // The die lets go when it is above the billet's free plane; otherwise it pushes.
   if (plane_free_ && die <= top_plane) plane_free_ = false;
+  ComputeYieldStresses(state);
   for (int attempt = 0; attempt < 3; ++attempt) {
     Predict(state, die, top_plane);
     report.status = Equilibrate(state, dt, report);

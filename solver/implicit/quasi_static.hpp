@@ -29,7 +29,8 @@
 // -d . r(x + a d) small (Crisfield's line search). Because F is LINEAR in x, the stress part of
 // the tangent is exact and cheap: K = sum_p B_p^T (V0 dP/dF)_p B_p, with B_p = dF_p/dx constant
 // (built once from the reference model) and dP/dF the algorithmic tangent of the return mapping
-// (forward differences of J2ReturnMapping, five return mappings per particle in axisymmetry).
+// (forward differences of the return mapping, five per particle in axisymmetry, each linearised
+// about the trial return's root: J2ReturnMappingNear, no flow-law evaluation).
 // The hourglass forces are differentiated exactly; the friction with its normal force held. K is
 // symmetrised (the hourglass forces and friction are not exactly potential) and factorised by a
 // sparse LDL^T whose pattern (second neighbours: the total-Lagrangian neighbour graph never
@@ -158,8 +159,16 @@ class QuasiStaticSolver {
   // and plastic state into trial_*; false (status in the report) when it cannot be evaluated.
   bool EvaluateResidual(const State<S, Dim>& state, S dt, IncrementReport& report);
   void ComputeDeformationGradients();
+  // The yield check's flow stress of every particle's committed point (yield0_): an increment
+  // returns the same points at the same temperatures many times.
+  void ComputeYieldStresses(const State<S, Dim>& state);
   bool StressAt(const State<S, Dim>& state, std::size_t p, const Mat3<S>& F, S dt, Mat3<S>& P,
-                PlasticPoint<S>& point, S& dissipation) const;
+                PlasticPoint<S>& point, S& dissipation,
+                ReturnLinearisation<S>& linearisation) const;
+  // The same at F near the trial F of particle p, linearised about its return (the tangent's
+  // forward differences): no flow-law evaluation.
+  void StressNearTrial(const State<S, Dim>& state, std::size_t p, const Mat3<S>& F, S dt,
+                       Mat3<S>& P) const;
   void AddStressForces();
   void AddHourglassForces();
   void AddFriction(const State<S, Dim>& state);
@@ -267,7 +276,9 @@ class QuasiStaticSolver {
   bool plane_free_ = false;  // the die has let go: the top plane is an unknown
   std::vector<Mat3<S>> trial_F_, trial_P_;
   std::vector<PlasticPoint<S>> trial_plastic_;
-  std::vector<S> trial_dissipation_;           // [J/m^3]
+  std::vector<S> trial_dissipation_;  // [J/m^3]
+  std::vector<S> yield0_;             // flow stress at the committed point, zero rate [Pa]
+  std::vector<ReturnLinearisation<S>> trial_linearisation_;  // each trial return's root
   std::vector<Tangent> tangent_;               // V0 dP/dF per particle, symmetrised [m^3 Pa]
   std::vector<Mat<S, Dim>> q_;                 // V0 P in-plane [N m]
   std::vector<S> hoop_;                        // V0 P_tt / R [N]

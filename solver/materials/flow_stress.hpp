@@ -119,15 +119,26 @@ S JohnsonCookThermalFactor(const JohnsonCookParams<S>& p, S temperature) {
 
 }  // namespace detail
 
+namespace detail {
+
+// Eq. 31 with its thermal factor given (JohnsonCookThermalFactor at the temperature).
+template <typename S>
+FlowStressSlopes<S> JohnsonCookWithThermalFactor(const JohnsonCookParams<S>& p, S plastic_strain,
+                                                 S plastic_rate, S thermal) {
+  S strain_factor{}, strain_slope{}, rate_factor{}, rate_slope{};
+  JohnsonCookStrainFactor(p, plastic_strain, strain_factor, strain_slope);
+  JohnsonCookRateFactor(p, plastic_rate, rate_factor, rate_slope);
+  return {strain_factor * rate_factor * thermal, strain_slope * rate_factor * thermal,
+          strain_factor * rate_slope * thermal};
+}
+
+}  // namespace detail
+
 template <typename S>
 FlowStressSlopes<S> FlowStressAndSlopes(const JohnsonCookParams<S>& p, S plastic_strain,
                                         S plastic_rate, S temperature) {
-  S strain_factor{}, strain_slope{}, rate_factor{}, rate_slope{};
-  detail::JohnsonCookStrainFactor(p, plastic_strain, strain_factor, strain_slope);
-  detail::JohnsonCookRateFactor(p, plastic_rate, rate_factor, rate_slope);
-  const S thermal = detail::JohnsonCookThermalFactor(p, temperature);
-  return {strain_factor * rate_factor * thermal, strain_slope * rate_factor * thermal,
-          strain_factor * rate_slope * thermal};
+  return detail::JohnsonCookWithThermalFactor(p, plastic_strain, plastic_rate,
+                                              detail::JohnsonCookThermalFactor(p, temperature));
 }
 
 template <typename S>
@@ -160,27 +171,56 @@ struct HenselSpittelParams {
   S temperature_min_C{S(1)};  // C, floor on the Celsius temperature
 };
 
+namespace detail {
+
+// The temperature's terms of the Hensel-Spittel law: the floored Celsius temperature and
+// ln(T_C) (with ln A, constant, kept beside them so that an evaluation at a known temperature
+// calls no logarithm that does not depend on the strain or the rate).
 template <typename S>
-FlowStressSlopes<S> FlowStressAndSlopes(const HenselSpittelParams<S>& p, S plastic_strain,
-                                        S plastic_rate, S temperature) {
+struct HenselSpittelTemperature {
+  S celsius{};     // C, floored at temperature_min_C
+  S ln_celsius{};  // 1, ln(T_C)
+  S ln_A{};        // 1, ln(A / Pa)
+};
+
+template <typename S>
+HenselSpittelTemperature<S> HenselSpittelAt(const HenselSpittelParams<S>& p, S temperature) {
+  using std::log;
+  const S celsius_raw = temperature - S(273.15);
+  const S celsius = celsius_raw < p.temperature_min_C ? p.temperature_min_C : celsius_raw;
+  return {celsius, log(celsius), log(p.A)};
+}
+
+template <typename S>
+FlowStressSlopes<S> HenselSpittelWithTerms(const HenselSpittelParams<S>& p,
+                                           const HenselSpittelTemperature<S>& at, S plastic_strain,
+                                           S plastic_rate) {
   using std::exp;
   using std::log;
   const bool strain_floored = plastic_strain < p.strain_min;
   const bool rate_floored = plastic_rate < p.rate_min;
   const S eps = strain_floored ? p.strain_min : plastic_strain;
   const S rate = rate_floored ? p.rate_min : plastic_rate;
-  const S celsius_raw = temperature - S(273.15);
-  const S celsius = celsius_raw < p.temperature_min_C ? p.temperature_min_C : celsius_raw;
+  const S celsius = at.celsius;
   const S ln_rate = log(rate);
   // ln(sigma) is linear in (ln A, m1, ..., m9): the same sum the calibration fits.
-  const S ln_stress = log(p.A) + p.m1 * celsius + p.m2 * log(eps) + p.m3 * ln_rate + p.m4 / eps +
+  const S ln_stress = at.ln_A + p.m1 * celsius + p.m2 * log(eps) + p.m3 * ln_rate + p.m4 / eps +
                       p.m5 * celsius * log(S(1) + eps) + p.m7 * eps + p.m8 * celsius * ln_rate +
-                      p.m9 * log(celsius);
+                      p.m9 * at.ln_celsius;
   const S stress = exp(ln_stress);
   const S dln_deps = p.m2 / eps - p.m4 / (eps * eps) + p.m5 * celsius / (S(1) + eps) + p.m7;
   const S dln_drate = (p.m3 + p.m8 * celsius) / rate;
   return {stress, strain_floored ? S(0) : stress * dln_deps,
           rate_floored ? S(0) : stress * dln_drate};
+}
+
+}  // namespace detail
+
+template <typename S>
+FlowStressSlopes<S> FlowStressAndSlopes(const HenselSpittelParams<S>& p, S plastic_strain,
+                                        S plastic_rate, S temperature) {
+  return detail::HenselSpittelWithTerms(p, detail::HenselSpittelAt(p, temperature), plastic_strain,
+                                        plastic_rate);
 }
 
 template <typename S>
@@ -617,6 +657,95 @@ template <typename S>
 using FlowLaw =
     std::variant<JohnsonCookParams<S>, HenselSpittelParams<S>, ZenerHollomonParams<S>,
                  TabulatedFlowParams<S>, SellarsTegartParams<S>, TabulatedLnZFlowParams<S>>;
+
+// ---------------------------------------------------------------------------------------------
+// A flow law at one temperature, with the terms that depend on the temperature alone evaluated
+// once: the return mapping's Newton iteration evaluates the law several times at one
+// temperature (issue 18: the constitutive update). The same expressions in the same order as the
+// law's own FlowStressAndSlopes, so the same bits: Johnson-Cook's thermal factor (an expm1 and a
+// log1p) and Hensel-Spittel's ln(T_C) and ln A are kept; the other laws keep the temperature.
+// Holds a pointer to the law: it lives no longer than the FlowLaw it was made from.
+template <typename S>
+struct JohnsonCookAtTemperature {
+  const JohnsonCookParams<S>* law;
+  S thermal;  // 1 - T*^m [-]
+};
+
+template <typename S>
+struct HenselSpittelAtTemperature {
+  const HenselSpittelParams<S>* law;
+  detail::HenselSpittelTemperature<S> terms;
+};
+
+template <typename Params, typename S>
+struct LawAtTemperature {
+  const Params* law;
+  S temperature;  // K
+};
+
+template <typename S>
+using FlowLawAtTemperature = std::variant<
+    JohnsonCookAtTemperature<S>, HenselSpittelAtTemperature<S>,
+    LawAtTemperature<ZenerHollomonParams<S>, S>, LawAtTemperature<TabulatedFlowParams<S>, S>,
+    LawAtTemperature<SellarsTegartParams<S>, S>, LawAtTemperature<TabulatedLnZFlowParams<S>, S>>;
+
+namespace detail {
+
+template <typename S>
+FlowLawAtTemperature<S> AtTemperature(const JohnsonCookParams<S>& p, S temperature) {
+  return JohnsonCookAtTemperature<S>{&p, JohnsonCookThermalFactor(p, temperature)};
+}
+
+template <typename S>
+FlowLawAtTemperature<S> AtTemperature(const HenselSpittelParams<S>& p, S temperature) {
+  return HenselSpittelAtTemperature<S>{&p, HenselSpittelAt(p, temperature)};
+}
+
+template <typename Params, typename S>
+FlowLawAtTemperature<S> AtTemperature(const Params& p, S temperature) {
+  return LawAtTemperature<Params, S>{&p, temperature};
+}
+
+template <typename S>
+FlowStressSlopes<S> SlopesAt(const JohnsonCookAtTemperature<S>& at, S plastic_strain,
+                             S plastic_rate) {
+  return JohnsonCookWithThermalFactor(*at.law, plastic_strain, plastic_rate, at.thermal);
+}
+
+template <typename S>
+FlowStressSlopes<S> SlopesAt(const HenselSpittelAtTemperature<S>& at, S plastic_strain,
+                             S plastic_rate) {
+  return HenselSpittelWithTerms(*at.law, at.terms, plastic_strain, plastic_rate);
+}
+
+template <typename Params, typename S>
+FlowStressSlopes<S> SlopesAt(const LawAtTemperature<Params, S>& at, S plastic_strain,
+                             S plastic_rate) {
+  return FlowStressAndSlopes(*at.law, plastic_strain, plastic_rate, at.temperature);
+}
+
+}  // namespace detail
+
+template <typename S>
+FlowLawAtTemperature<S> AtTemperature(const FlowLaw<S>& law, S temperature) {
+  return std::visit(
+      [&](const auto& p) -> FlowLawAtTemperature<S> {
+        return detail::AtTemperature(p, temperature);
+      },
+      law);
+}
+
+template <typename S>
+FlowStressSlopes<S> EvaluateWithSlopes(const FlowLawAtTemperature<S>& law, S plastic_strain,
+                                       S plastic_rate) {
+  return std::visit(
+      [&](const auto& at) { return detail::SlopesAt(at, plastic_strain, plastic_rate); }, law);
+}
+
+template <typename S>
+S Evaluate(const FlowLawAtTemperature<S>& law, S plastic_strain, S plastic_rate) {
+  return EvaluateWithSlopes(law, plastic_strain, plastic_rate).stress;
+}
 
 template <typename S>
 S Evaluate(const FlowLaw<S>& law, S plastic_strain, S plastic_rate, S temperature) {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <vector>
 
@@ -56,12 +57,23 @@ TYPED_TEST(JohnsonCookTyped, MatchesEquation31ByHand) {
   }
 }
 
+// The value of x as the program runs, hidden from the optimiser: GCC folds libm calls on
+// constants at compile time with MPFR (correctly rounded), which may differ in the last bit from
+// the run-time libm, so two calls with the same constant arguments inlined at different sites
+// need not agree bit for bit. The solver never sees compile-time constants.
+template <typename S>
+S AtRunTime(S x) {
+  volatile S v = x;
+  return v;
+}
+
 TYPED_TEST(JohnsonCookTyped, RateBelowReferenceFloorsRateFactorAtOne) {
   using S = TypeParam;
   const auto p = SeedTable1JohnsonCook<S>();
-  const S at_reference = FlowStress(p, S(0.2), S(0.1), S(673.15));
-  EXPECT_EQ(FlowStress(p, S(0.2), S(0.01), S(673.15)), at_reference);
-  EXPECT_EQ(FlowStress(p, S(0.2), S(0), S(673.15)), at_reference);  // ln 0 never taken
+  const S eps = AtRunTime(S(0.2)), temperature = AtRunTime(S(673.15));
+  const S at_reference = FlowStress(p, eps, S(0.1), temperature);
+  EXPECT_EQ(FlowStress(p, eps, S(0.01), temperature), at_reference);
+  EXPECT_EQ(FlowStress(p, eps, S(0), temperature), at_reference);  // ln 0 never taken
 }
 
 TYPED_TEST(JohnsonCookTyped, TemperatureAtOrBelowReferenceGivesFullStrength) {
@@ -311,6 +323,25 @@ TEST(ZenerHollomon, HugeZStaysFiniteAndContinuous) {
   detail::AsinhOfExp(std::nextafter(20.0, 21.0), value_above, slope_above);
   EXPECT_NEAR(value_above / value_below, 1.0, 1.0e-15);
   EXPECT_NEAR(slope_above, slope_below, 1.0e-15);
+}
+
+// asinh(e^y) against long double's asinhl(expl(y)) from y = -40 to 60: within 4 ulp (1e-15
+// relative) in value and slope, double.
+TEST(ZenerHollomon, AsinhOfExpIsExactToAFewUlp) {
+  double worst_value = 0, worst_slope = 0;
+  for (int k = -4000; k <= 6000; ++k) {
+    const double y = 0.01 * k + 0.003;
+    double value{}, slope{};
+    detail::AsinhOfExp(y, value, slope);
+    const long double e = expl(static_cast<long double>(y));
+    const long double exact = asinhl(e), exact_slope = e / sqrtl(1.0L + e * e);
+    worst_value = std::max(worst_value, static_cast<double>(fabsl(value - exact) / exact));
+    worst_slope =
+        std::max(worst_slope, static_cast<double>(fabsl(slope - exact_slope) / exact_slope));
+  }
+  std::printf("asinh(e^y): value %.2e, slope %.2e relative\n", worst_value, worst_slope);
+  EXPECT_LT(worst_value, 1.0e-15);
+  EXPECT_LT(worst_slope, 1.0e-15);
 }
 
 TEST(ZenerHollomon, EveryCoefficientChangesTheStress) {
@@ -740,6 +771,38 @@ TEST(FlowLaw, EvaluateDispatchesToEachLaw) {
   EXPECT_EQ(slopes.d_stress_d_rate,
             FlowStressAndSlopes(SampleZenerHollomon<double>(), s.strain, s.rate, s.temperature)
                 .d_stress_d_rate);
+}
+
+// A law at one temperature (the return mapping's Newton iteration; issue 18) gives the bits of
+// the law itself, value and slopes, for each of the six laws, in double and float, at states
+// inside and beyond the tables (rates 0 to 30 1/s, 550 to 760 K).
+template <typename S>
+void ExpectAtTemperatureGivesTheBitsOfTheLaw() {
+  const FlowLaw<S> laws[] = {SeedTable1JohnsonCook<S>(), SampleHenselSpittel<S>(),
+                             SampleZenerHollomon<S>(),   SampleTable<S>(),
+                             SampleSellarsTegart<S>(),   SampleLnZTable<S>()};
+  for (const FlowLaw<S>& law : laws)
+    for (const double T : {550.0, 600.0, 673.15, 700.0, 760.0}) {
+      const S temperature = AtRunTime(S(T));
+      const FlowLawAtTemperature<S> at = AtTemperature(law, temperature);
+      for (const double eps : {0.0, 0.02, 0.3, 1.4})
+        for (const double rate : {0.0, 0.05, 2.0, 30.0}) {
+          const S e = AtRunTime(S(eps)), r = AtRunTime(S(rate));
+          const FlowStressSlopes<S> a = EvaluateWithSlopes(law, e, r, temperature);
+          const FlowStressSlopes<S> b = EvaluateWithSlopes(at, e, r);
+          EXPECT_EQ(a.stress, b.stress) << law.index() << " T " << T << " eps " << eps;
+          EXPECT_EQ(a.d_stress_d_strain, b.d_stress_d_strain) << law.index();
+          EXPECT_EQ(a.d_stress_d_rate, b.d_stress_d_rate) << law.index();
+        }
+    }
+}
+
+TEST(FlowLawAtTemperature, GivesTheBitsOfTheLawInDouble) {
+  ExpectAtTemperatureGivesTheBitsOfTheLaw<double>();
+}
+
+TEST(FlowLawAtTemperature, GivesTheBitsOfTheLawInFloat) {
+  ExpectAtTemperatureGivesTheBitsOfTheLaw<float>();
 }
 
 // The laws run inside the solver's Step(): evaluating them, with slopes, allocates nothing.

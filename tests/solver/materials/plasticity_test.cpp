@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "solver/explicit/tlsph.hpp"
 
@@ -130,6 +132,93 @@ TEST(J2ReturnMapping, ElasticStepKeepsThePlasticState) {
   EXPECT_EQ(r.iterations, 0);
   EXPECT_EQ(point.plastic_strain, 0.0);
   EXPECT_EQ(r.dissipation, 0.0);
+}
+
+// A plastic step of compression with shear at 673 K from a point already at strain 0.2: the
+// setting of the implicit solver's tangent (issue 18: the constitutive update).
+struct PlasticStep {
+  FlowLaw<double> law = SeedTable1JohnsonCook<double>();
+  Mat3<double> F_old, F;
+  PlasticPoint<double> point;
+  double temperature = 673.0, dt = 1e-2;
+  PlasticStep() {
+    F_old = Eigen::Vector3d(1.10, 1.10, 0.83).asDiagonal();
+    F = Eigen::Vector3d(1.104, 1.104, 0.8233).asDiagonal();
+    F(0, 2) = 0.002;
+    point.plastic_strain = 0.2;
+    point.plastic_rate = 0.8;
+    point.be_bar = Eigen::Vector3d(1.0002, 1.0002, 0.9996).asDiagonal();  // 13 MPa: elastic
+  }
+};
+
+TEST(J2ReturnMappingFromYield, GivesTheBitsOfTheFullReturn) {
+  // The yield check's flow stress handed in (the implicit solver evaluates it once an
+  // increment) changes nothing.
+  const PlasticStep c;
+  PlasticPoint<double> full = c.point, given = c.point;
+  const auto a = J2ReturnMapping(kAluminium, c.law, c.F_old, c.F, c.temperature, c.dt, full);
+  const double yield0 = Evaluate(c.law, c.point.plastic_strain, 0.0, c.temperature);
+  const auto b =
+      J2ReturnMappingFromYield(kAluminium, c.law, c.F_old, c.F, c.temperature, c.dt, yield0, given);
+  ASSERT_GT(a.iterations, 0);  // plastic
+  EXPECT_TRUE(a.P == b.P);
+  EXPECT_TRUE(full.be_bar == given.be_bar);
+  EXPECT_EQ(full.plastic_strain, given.plastic_strain);
+  EXPECT_EQ(a.dissipation, b.dissipation);
+}
+
+TEST(J2ReturnMappingNear, MatchesTheFullReturnToSecondOrderInTheDistance) {
+  // Each component of F moved by h = 1e-7 (the tangent's forward differences): the linearised
+  // return's stress within 1e-11 of |P| of the full one (measured 1.7e-12: the full iteration's
+  // own tolerance, 2.2e-13 |s_trial| on the yield condition; the linearisation's error is second
+  // order, about (h/eps)^2 |P|), so the forward-difference tangents agree within 1e-6 relative
+  // (measured 5e-8).
+  const PlasticStep c;
+  PlasticPoint<double> point = c.point;
+  const auto trial = J2ReturnMapping(kAluminium, c.law, c.F_old, c.F, c.temperature, c.dt, point);
+  ASSERT_GT(trial.linearisation.dgamma, 0.0);
+  const double h = 1e-7;
+  double worst_stress = 0, worst_tangent = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      Mat3<double> F = c.F;
+      F(a, b) += h;
+      PlasticPoint<double> full_point = c.point, near_point = c.point;
+      const auto full =
+          J2ReturnMapping(kAluminium, c.law, c.F_old, F, c.temperature, c.dt, full_point);
+      const auto near = J2ReturnMappingNear(kAluminium, c.law, c.F_old, F, c.temperature, c.dt,
+                                            trial.linearisation, near_point);
+      EXPECT_TRUE(near.converged);
+      worst_stress = std::max(worst_stress, (near.P - full.P).norm() / full.P.norm());
+      const Mat3<double> d_full = (full.P - trial.P) / h, d_near = (near.P - trial.P) / h;
+      worst_tangent = std::max(worst_tangent, (d_near - d_full).norm() / d_full.norm());
+      EXPECT_NEAR(near_point.plastic_strain, full_point.plastic_strain, 1e-13);
+    }
+  std::printf("linearised return: stress %.2e of |P|, tangent column %.2e\n", worst_stress,
+              worst_tangent);
+  EXPECT_LT(worst_stress, 1e-11);
+  EXPECT_LT(worst_tangent, 1e-6);
+}
+
+TEST(J2ReturnMappingNear, ReturnsElasticallyInsideTheYieldSurfaceAndFullyAfterAnElasticStep) {
+  const PlasticStep c;
+  // A near-elastic root (dgamma 0) and a trial outside the surface: the full iteration.
+  ReturnLinearisation<double> elastic;
+  elastic.yield0 = Evaluate(c.law, c.point.plastic_strain, 0.0, c.temperature);
+  PlasticPoint<double> full_point = c.point, near_point = c.point;
+  const auto full =
+      J2ReturnMapping(kAluminium, c.law, c.F_old, c.F, c.temperature, c.dt, full_point);
+  const auto near = J2ReturnMappingNear(kAluminium, c.law, c.F_old, c.F, c.temperature, c.dt,
+                                        elastic, near_point);
+  EXPECT_TRUE(near.P == full.P);
+  // Unloading (F back to F_old) from a plastic root: elastic, the plastic state kept.
+  PlasticPoint<double> point = c.point;
+  const auto trial = J2ReturnMapping(kAluminium, c.law, c.F_old, c.F, c.temperature, c.dt, point);
+  PlasticPoint<double> unloaded = c.point;
+  const auto back = J2ReturnMappingNear(kAluminium, c.law, c.F_old, c.F_old, c.temperature, c.dt,
+                                        trial.linearisation, unloaded);
+  EXPECT_EQ(back.iterations, 0);
+  EXPECT_EQ(unloaded.plastic_strain, c.point.plastic_strain);
 }
 
 TEST(J2ReturnMapping, SolverBlockMatchesTheMaterialPoint) {
