@@ -15,6 +15,7 @@ add_library(ft_solver STATIC
   explicit/tlsph.cpp
   explicit/ulsph.cpp
   implicit/quasi_static.cpp
+  implicit/supernodal_ldlt.cpp
   heat/thermal.cpp
   press/press_model.cpp
   scalar/model_units.cpp)

@@ -55,6 +55,10 @@ forgetwin_add_test(NAME test_thermal SOURCES heat/thermal_test.cpp LIBS ft_solve
 # convergence, allocation and determinism (issue 12).
 forgetwin_add_test(NAME test_quasi_static SOURCES implicit/quasi_static_test.cpp LIBS ft_solver
   LABELS verification)
+# The supernodal LDL^T of the tangent against SimplicialLDLT: solutions, pivots, zero pivots, no
+# allocation, bit repeatability (issue 12).
+forgetwin_add_test(NAME test_supernodal_ldlt SOURCES implicit/supernodal_ldlt_test.cpp LIBS ft_solver
+  LABELS unit)
 add_subdirectory(calculix)
 
 # The implicit model against the CalculiX reference tables (issue 12); the friction case is long.
