@@ -7,6 +7,57 @@
 
 namespace forgetwin::solver {
 
+namespace {
+
+// out[k] -= sum_c column_c[k] coefficient[c] for k in [0, length): `count` columns `stride`
+// apart from `columns`. Eight (then four, two, one) columns at a time, summed pairwise as
+// ((c0 + c1) + (c2 + c3)) + ..., so that out is read and written once per eight columns; a fixed
+// order, and every loop over k independent (vectorisable without reassociation).
+void SubtractColumns(const double* columns, std::ptrdiff_t stride, int count,
+                     const double* coefficient, int length, double* out) {
+  int c = 0;
+  for (; c + 8 <= count; c += 8) {
+    const double* c0 = columns + c * stride;
+    const double* c1 = c0 + stride;
+    const double* c2 = c1 + stride;
+    const double* c3 = c2 + stride;
+    const double* c4 = c3 + stride;
+    const double* c5 = c4 + stride;
+    const double* c6 = c5 + stride;
+    const double* c7 = c6 + stride;
+    const double* a = coefficient + c;
+    for (int k = 0; k < length; ++k) {
+      out[k] -= ((c0[k] * a[0] + c1[k] * a[1]) + (c2[k] * a[2] + c3[k] * a[3])) +
+                ((c4[k] * a[4] + c5[k] * a[5]) + (c6[k] * a[6] + c7[k] * a[7]));
+    }
+  }
+  for (; c + 4 <= count; c += 4) {
+    const double* c0 = columns + c * stride;
+    const double* c1 = c0 + stride;
+    const double* c2 = c1 + stride;
+    const double* c3 = c2 + stride;
+    const double a0 = coefficient[c], a1 = coefficient[c + 1];
+    const double a2 = coefficient[c + 2], a3 = coefficient[c + 3];
+    for (int k = 0; k < length; ++k)
+      out[k] -= (c0[k] * a0 + c1[k] * a1) + (c2[k] * a2 + c3[k] * a3);
+  }
+  for (; c + 2 <= count; c += 2) {
+    const double* c0 = columns + c * stride;
+    const double* c1 = c0 + stride;
+    const double a0 = coefficient[c], a1 = coefficient[c + 1];
+    for (int k = 0; k < length; ++k)
+      out[k] -= c0[k] * a0 + c1[k] * a1;
+  }
+  for (; c < count; ++c) {
+    const double* c0 = columns + c * stride;
+    const double a0 = coefficient[c];
+    for (int k = 0; k < length; ++k)
+      out[k] -= c0[k] * a0;
+  }
+}
+
+}  // namespace
+
 void SupernodalLdlt::Analyse(const Matrix& upper) {
   if (upper.rows() != upper.cols() || !upper.isCompressed()) {
     throw std::invalid_argument("SupernodalLdlt: the matrix must be square and compressed");
@@ -130,6 +181,7 @@ void SupernodalLdlt::BuildPanels(const Matrix& upper) {
   value_.assign(static_cast<std::size_t>(value_begin_.back()), 0.0);
   pivot_.setZero(n_);
   work_.assign(widest, 0.0);
+  coefficient_.assign(widest, 0.0);
   from_matrix_.resize(static_cast<std::size_t>(upper.nonZeros()));
   const int* outer = upper.outerIndexPtr();
   const int* inner = upper.innerIndexPtr();
@@ -179,6 +231,14 @@ void SupernodalLdlt::BuildSegments() {
         }
         relative_.push_back(static_cast<int>(at - target_rows));
       }
+      segment.contiguous = true;
+      for (int r = segment.begin; r < Rows(s); ++r) {
+        const std::size_t at = static_cast<std::size_t>(segment.relative + (r - segment.begin));
+        segment.contiguous =
+            segment.contiguous &&
+            relative_[at] ==
+                relative_[static_cast<std::size_t>(segment.relative)] + (r - segment.begin);
+      }
       segment_.push_back(segment);
     }
     segment_begin_.push_back(static_cast<int>(segment_.size()));
@@ -198,39 +258,38 @@ bool SupernodalLdlt::Factorise(const Matrix& upper) {
   return true;
 }
 
-// Dense right-looking LDL^T of the panel (its block and the rows below at once): column c's
-// pivot d, then every later column c2 loses A(:, c) A(c2, c) / d from row c2 down, then column c
-// is divided by d. The inner loops run down contiguous columns (axpy: no reordered sums).
+// Dense left-looking LDL^T of the panel (its block and the rows below at once): column j loses
+// sum_{c<j} L(:, c) D_c L(j, c) from row j down, then its pivot d is taken and it is divided by d.
 bool SupernodalLdlt::FactorPanel(int s) {
   const int rows = Rows(s), width = Width(s);
   const int first = col_begin_[static_cast<std::size_t>(s)];
   double* panel = Panel(s);
-  for (int c = 0; c < width; ++c) {
-    double* column = panel + static_cast<std::ptrdiff_t>(c) * rows;
-    const double d = column[c];
+  double* coefficient = coefficient_.data();
+  for (int j = 0; j < width; ++j) {
+    double* column = panel + static_cast<std::ptrdiff_t>(j) * rows;
+    for (int c = 0; c < j; ++c)
+      coefficient[c] = pivot_[first + c] * panel[static_cast<std::ptrdiff_t>(c) * rows + j];
+    SubtractColumns(panel + j, rows, j, coefficient, rows - j, column + j);
+    const double d = column[j];
     if (d == 0.0) return false;
-    pivot_[first + c] = d;
-    for (int c2 = c + 1; c2 < width; ++c2) {
-      const double l = column[c2] / d;
-      double* later = panel + static_cast<std::ptrdiff_t>(c2) * rows;
-      for (int k = c2; k < rows; ++k)
-        later[k] -= column[k] * l;
-    }
-    for (int k = c + 1; k < rows; ++k)
+    pivot_[first + j] = d;
+    for (int k = j + 1; k < rows; ++k)
       column[k] /= d;
   }
   return true;
 }
 
 // Schur complement of panel s, L21 D L21^T, one column at a time: column i (a row of L21) is
-// sum_c L21(k, c) D_c L21(i, c) for the rows k >= i, summed in c order into work_, then
-// subtracted from the target panel through the relative indices.
+// sum_c L21(k, c) D_c L21(i, c) for the rows k >= i, subtracted from the target panel directly
+// where the rows land on consecutive target rows, else summed into work_ (negated) and scattered
+// through the relative indices.
 void SupernodalLdlt::UpdateAncestors(int s) {
   const int rows = Rows(s), width = Width(s);
   const int first = col_begin_[static_cast<std::size_t>(s)];
   const double* panel = Panel(s);
   const int* row = row_index_.data() + row_begin_[static_cast<std::size_t>(s)];
   double* work = work_.data();
+  double* coefficient = coefficient_.data();
   for (int g = segment_begin_[static_cast<std::size_t>(s)];
        g < segment_begin_[static_cast<std::size_t>(s) + 1]; ++g) {
     const Segment& segment = segment_[static_cast<std::size_t>(g)];
@@ -239,19 +298,20 @@ void SupernodalLdlt::UpdateAncestors(int s) {
     double* target = Panel(t);
     for (int i = segment.begin; i < segment.end; ++i) {
       const int length = rows - i;
-      std::fill(work, work + length, 0.0);
-      for (int c = 0; c < width; ++c) {
-        const double* column = panel + static_cast<std::ptrdiff_t>(c) * rows + i;
-        const double coefficient = pivot_[first + c] * column[0];
-        for (int k = 0; k < length; ++k)
-          work[k] += column[k] * coefficient;
-      }
+      for (int c = 0; c < width; ++c)
+        coefficient[c] = pivot_[first + c] * panel[static_cast<std::ptrdiff_t>(c) * rows + i];
       double* target_column =
           target + static_cast<std::ptrdiff_t>(row[i] - target_first) * target_rows;
       const int* relative =
           relative_.data() + segment.relative + static_cast<std::ptrdiff_t>(i - segment.begin);
+      if (segment.contiguous) {
+        SubtractColumns(panel + i, rows, width, coefficient, length, target_column + relative[0]);
+        continue;
+      }
+      std::fill(work, work + length, 0.0);
+      SubtractColumns(panel + i, rows, width, coefficient, length, work);
       for (int k = 0; k < length; ++k)
-        target_column[relative[k]] -= work[k];
+        target_column[relative[k]] += work[k];
     }
   }
 }

@@ -59,6 +59,7 @@ class SupernodalLdlt {
     int target = 0;
     int begin = 0, end = 0;  // local row positions in the source panel
     std::int64_t relative = 0;
+    bool contiguous = false;  // the rows land on consecutive rows of the target panel
   };
 
   // Symbolic steps of Analyse.
@@ -95,8 +96,9 @@ class SupernodalLdlt {
   std::vector<std::int64_t> from_matrix_;  // value index in the panels of each entry of `upper`
   std::vector<int> segment_begin_;         // per supernode, into segment_
   std::vector<Segment> segment_;
-  std::vector<int> relative_;  // row positions in the target panels
-  std::vector<double> work_;   // one column of a Schur complement
+  std::vector<int> relative_;        // row positions in the target panels
+  std::vector<double> work_;         // one column of a Schur complement
+  std::vector<double> coefficient_;  // D_c L(i, c) over one panel's columns c
 };
 
 }  // namespace forgetwin::solver
