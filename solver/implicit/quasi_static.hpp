@@ -139,6 +139,9 @@ class QuasiStaticSolver {
 
   std::size_t unknowns() const { return static_cast<std::size_t>(dofs_); }
   std::size_t tangent_nonzeros() const { return static_cast<std::size_t>(matrix_.nonZeros()); }
+  // The last assembled tangent: upper triangle, column-major, in the factor's order (benchmarks
+  // of the factorisation).
+  const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& tangent() const { return matrix_; }
   // A clock for the timers (benchmarks only; seconds from any origin). nullptr: no timing. The
   // solver reads no clock of its own, and its results never depend on this one.
   void SetClock(double (*clock)()) { clock_ = clock; }

@@ -9,7 +9,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <type_traits>
 
+#include "solver/implicit/fixed_pattern_ldlt.hpp"
+#include "solver/implicit/supernodal_ldlt.hpp"
 #include "solver/sim/case.hpp"
 
 namespace forgetwin::solver {
@@ -103,6 +106,48 @@ void BM_ImplicitCase(benchmark::State& bench) {
   bench.counters["share_solve"] = timers.solve / wall;
 }
 
+// The factorisation of the implicit model's tangent alone (issue 12), args: particles across the
+// radius and (the supernodal one) the relaxed amalgamation's allowed share of explicit zeros [%].
+// The tangent is the one assembled in the case's first ten samples (the mirror dies, mu = 0.3);
+// both factorisations run on the same matrix. Counters: unknowns, supernodes (the supernodal one)
+// and the factor's stored entries.
+template <typename Ldlt>
+void BM_FactoriseTangent(benchmark::State& bench) {
+  sim::Case c = sim::ReadCase(std::string(FORGETWIN_SOURCE_DIR) +
+                              "/cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
+  c.press.billet.particles_across_radius = static_cast<int>(bench.range(0));
+  c.press.dies.friction_coefficient = 0.3;
+  PressModel<double, 2> press(c.press);
+  press.Reset(c.press.initial_temperature);
+  for (int k = 1; k <= 10; ++k)
+    press.AdvanceTo(k * kSampleInterval, c.run.ram_speed * k * kSampleInterval);
+  const auto tangent = press.implicit_solver()->tangent();
+  Ldlt ldlt;
+  if constexpr (std::is_same_v<Ldlt, SupernodalLdlt>)
+    ldlt = SupernodalLdlt(0.01 * static_cast<double>(bench.range(1)));
+  ldlt.Analyse(tangent);
+  for (auto _ : bench) {
+    const bool ok = ldlt.Factorise(tangent);
+    benchmark::DoNotOptimize(ok);
+  }
+  bench.counters["unknowns"] = static_cast<double>(tangent.cols());
+  bench.counters["min_pivot"] = ldlt.MinPivot();
+  if constexpr (std::is_same_v<Ldlt, SupernodalLdlt>) {
+    bench.counters["supernodes"] = ldlt.supernodes();
+    bench.counters["stored_entries"] = static_cast<double>(ldlt.stored_entries());
+  } else {
+    bench.counters["stored_entries"] =
+        static_cast<double>(ldlt.matrixL().nestedExpression().nonZeros());
+  }
+}
+
+BENCHMARK_TEMPLATE(BM_FactoriseTangent, FixedPatternLdlt)
+    ->Arg(16)
+    ->Arg(32)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_FactoriseTangent, SupernodalLdlt)
+    ->ArgsProduct({{16, 32}, {0, 5, 10, 20, 30}})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AxialCaseAxisymmetric)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ImplicitCase)
     ->ArgsProduct({{8, 16, 32}, {0, 3}, {0, 1}})
