@@ -182,6 +182,7 @@ void SupernodalLdlt::BuildPanels(const Matrix& upper) {
   pivot_.setZero(n_);
   work_.assign(widest, 0.0);
   coefficient_.assign(widest, 0.0);
+  solve_work_.assign(widest, 0.0);
   from_matrix_.resize(static_cast<std::size_t>(upper.nonZeros()));
   const int* outer = upper.outerIndexPtr();
   const int* inner = upper.innerIndexPtr();
@@ -316,8 +317,12 @@ void SupernodalLdlt::UpdateAncestors(int s) {
   }
 }
 
+// Per panel: the block's unit triangle by columns, then the rows below all at once (L21 times
+// the block's solution summed into a work column, then scattered; gathered once for L21^T).
 void SupernodalLdlt::SolveInPlace(Eigen::VectorXd& b) const {
   const int count = supernodes();
+  double* x = b.data();
+  double* below = solve_work_.data();
   for (int s = 0; s < count; ++s) {  // L y = b
     const int rows = Rows(s), width = Width(s);
     const int first = col_begin_[static_cast<std::size_t>(s)];
@@ -325,12 +330,13 @@ void SupernodalLdlt::SolveInPlace(Eigen::VectorXd& b) const {
     const int* row = row_index_.data() + row_begin_[static_cast<std::size_t>(s)];
     for (int c = 0; c < width; ++c) {
       const double* column = panel + static_cast<std::ptrdiff_t>(c) * rows;
-      const double x = b[first + c];
       for (int k = c + 1; k < width; ++k)
-        b[first + k] -= column[k] * x;
-      for (int k = width; k < rows; ++k)
-        b[row[k]] -= column[k] * x;
+        x[first + k] -= column[k] * x[first + c];
     }
+    std::fill(below, below + (rows - width), 0.0);
+    SubtractColumns(panel + width, rows, width, x + first, rows - width, below);
+    for (int k = width; k < rows; ++k)
+      x[row[k]] += below[k - width];
   }
   b.array() /= pivot_.array();            // D z = y
   for (int s = count - 1; s >= 0; --s) {  // L^T x = z
@@ -338,14 +344,16 @@ void SupernodalLdlt::SolveInPlace(Eigen::VectorXd& b) const {
     const int first = col_begin_[static_cast<std::size_t>(s)];
     const double* panel = Panel(s);
     const int* row = row_index_.data() + row_begin_[static_cast<std::size_t>(s)];
+    for (int k = width; k < rows; ++k)
+      below[k - width] = x[row[k]];
     for (int c = width - 1; c >= 0; --c) {
       const double* column = panel + static_cast<std::ptrdiff_t>(c) * rows;
-      double x = b[first + c];
+      double sum = x[first + c];
       for (int k = c + 1; k < width; ++k)
-        x -= column[k] * b[first + k];
+        sum -= column[k] * x[first + k];
       for (int k = width; k < rows; ++k)
-        x -= column[k] * b[row[k]];
-      b[first + c] = x;
+        sum -= column[k] * below[k - width];
+      x[first + c] = sum;
     }
   }
 }

@@ -99,6 +99,8 @@ class SupernodalLdlt {
   std::vector<int> relative_;        // row positions in the target panels
   std::vector<double> work_;         // one column of a Schur complement
   std::vector<double> coefficient_;  // D_c L(i, c) over one panel's columns c
+  // The rows below one panel in a solve (scratch of the const SolveInPlace: one solve at a time).
+  mutable std::vector<double> solve_work_;
 };
 
 }  // namespace forgetwin::solver

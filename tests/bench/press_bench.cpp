@@ -106,31 +106,30 @@ void BM_ImplicitCase(benchmark::State& bench) {
   bench.counters["share_solve"] = timers.solve / wall;
 }
 
-// The factorisation of the implicit model's tangent alone (issue 12), args: particles across the
-// radius and (the supernodal one) the relaxed amalgamation's allowed share of explicit zeros [%].
-// The tangent is the one assembled in the case's first ten samples (the mirror dies, mu = 0.3);
-// both factorisations run on the same matrix. Counters: unknowns, supernodes (the supernodal one)
-// and the factor's stored entries.
-template <typename Ldlt>
-void BM_FactoriseTangent(benchmark::State& bench) {
+// The tangent of the implicit model assembled in the case's first ten samples (the mirror dies,
+// mu = 0.3) with `across` particles across the radius.
+Eigen::SparseMatrix<double, Eigen::ColMajor, int> ImplicitTangent(int across) {
   sim::Case c = sim::ReadCase(std::string(FORGETWIN_SOURCE_DIR) +
                               "/cases/axial-673K-2.54mm_s-tabulated-implicit.toml");
-  c.press.billet.particles_across_radius = static_cast<int>(bench.range(0));
+  c.press.billet.particles_across_radius = across;
   c.press.dies.friction_coefficient = 0.3;
   PressModel<double, 2> press(c.press);
   press.Reset(c.press.initial_temperature);
   for (int k = 1; k <= 10; ++k)
     press.AdvanceTo(k * kSampleInterval, c.run.ram_speed * k * kSampleInterval);
-  const auto tangent = press.implicit_solver()->tangent();
-  Ldlt ldlt;
+  return press.implicit_solver()->tangent();
+}
+
+// The supernodal factor's relaxed amalgamation share [%] is the benchmark's second arg.
+template <typename Ldlt>
+void Configure(Ldlt& ldlt, const benchmark::State& bench) {
   if constexpr (std::is_same_v<Ldlt, SupernodalLdlt>)
     ldlt = SupernodalLdlt(0.01 * static_cast<double>(bench.range(1)));
-  ldlt.Analyse(tangent);
-  for (auto _ : bench) {
-    const bool ok = ldlt.Factorise(tangent);
-    benchmark::DoNotOptimize(ok);
-  }
-  bench.counters["unknowns"] = static_cast<double>(tangent.cols());
+}
+
+template <typename Ldlt>
+void CountFactor(benchmark::State& bench, const Ldlt& ldlt, Eigen::Index unknowns) {
+  bench.counters["unknowns"] = static_cast<double>(unknowns);
   bench.counters["min_pivot"] = ldlt.MinPivot();
   if constexpr (std::is_same_v<Ldlt, SupernodalLdlt>) {
     bench.counters["supernodes"] = ldlt.supernodes();
@@ -141,12 +140,53 @@ void BM_FactoriseTangent(benchmark::State& bench) {
   }
 }
 
+// The factorisation of that tangent alone (issue 12), args: particles across the radius and (the
+// supernodal one) the relaxed amalgamation's allowed share of explicit zeros [%]. Counters:
+// unknowns, supernodes (the supernodal one) and the factor's stored entries.
+template <typename Ldlt>
+void BM_FactoriseTangent(benchmark::State& bench) {
+  const auto tangent = ImplicitTangent(static_cast<int>(bench.range(0)));
+  Ldlt ldlt;
+  Configure(ldlt, bench);
+  ldlt.Analyse(tangent);
+  for (auto _ : bench) {
+    const bool ok = ldlt.Factorise(tangent);
+    benchmark::DoNotOptimize(ok);
+  }
+  CountFactor(bench, ldlt, tangent.cols());
+}
+
+// One solve with the factor of that tangent (the Newton direction's back-substitution).
+template <typename Ldlt>
+void BM_SolveTangent(benchmark::State& bench) {
+  const auto tangent = ImplicitTangent(static_cast<int>(bench.range(0)));
+  Ldlt ldlt;
+  Configure(ldlt, bench);
+  ldlt.Analyse(tangent);
+  if (!ldlt.Factorise(tangent)) bench.SkipWithError("zero pivot");
+  const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(tangent.cols(), -1.0, 1.0);
+  Eigen::VectorXd b = rhs;
+  for (auto _ : bench) {
+    b = rhs;
+    ldlt.SolveInPlace(b);
+    benchmark::DoNotOptimize(b.data());
+  }
+  CountFactor(bench, ldlt, tangent.cols());
+}
+
 BENCHMARK_TEMPLATE(BM_FactoriseTangent, FixedPatternLdlt)
-    ->Arg(16)
-    ->Arg(32)
+    ->Args({16, 0})
+    ->Args({32, 0})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_FactoriseTangent, SupernodalLdlt)
     ->ArgsProduct({{16, 32}, {0, 5, 10, 20, 30}})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_SolveTangent, FixedPatternLdlt)
+    ->Args({16, 0})
+    ->Args({32, 0})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_SolveTangent, SupernodalLdlt)
+    ->ArgsProduct({{16, 32}, {0, 5}})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_AxialCaseAxisymmetric)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ImplicitCase)
