@@ -250,7 +250,7 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
     }
   }
   entries.emplace_back(plane, plane, 1.0);
-  FixedPatternLdlt::Matrix full(dofs_, dofs_);
+  SupernodalLdlt::Matrix full(dofs_, dofs_);
   full.setFromTriplets(entries.begin(), entries.end());
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> inverse;
   Eigen::AMDOrdering<int> amd;
