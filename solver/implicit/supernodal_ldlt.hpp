@@ -9,9 +9,16 @@
 // 4.1, the row subtrees that give the column counts and structure, ch. 4.2-4.4, fundamental
 // supernodes, optionally relaxed by merging a child into its parent with explicit zeros) and sizes
 // every buffer; Factorise() is numeric only: a right-looking supernodal LDL^T (each panel factored
-// in place, its Schur complement scattered into its ancestors through relative indices computed
-// in Analyse), without pivoting, allocation-free, and deterministic (one thread, every sum in a
-// fixed order). The matrix may be indefinite: the pivots' signs tell it (MinPivot, MaxPivot).
+// in place, left-looking across its columns, then its Schur complement scattered into its
+// ancestors through relative indices computed in Analyse), without pivoting, allocation-free, and
+// deterministic (one thread, every sum in a fixed order). The matrix may be indefinite: the
+// pivots' signs tell it (MinPivot, MaxPivot).
+//
+// On the press model's tangents (tests/bench/press_bench.cpp, BM_FactoriseTangent and
+// BM_SolveTangent, one core): 1,025 unknowns, 167 supernodes, 3.0 ms per factorisation against
+// 9-10 ms for SimplicialLDLT, 0.23 ms per solve against 0.42 ms; 4,097 unknowns, 397 supernodes,
+// 46-50 ms against 170-180 ms, 2.0-2.5 ms against 4.4 ms. Relaxed amalgamation (5-10 % explicit
+// zeros) made no difference that the (noisy, shared) machine resolved; 20-30 % made it slower.
 //
 // As FixedPatternLdlt: the caller orders the unknowns itself and hands in the upper triangle,
 // column-major, in that order, always with the pattern given to Analyse.
@@ -38,7 +45,8 @@ class SupernodalLdlt {
   // entry present); sizes all storage (allocates; once).
   void Analyse(const Matrix& upper);
   // Numeric factorisation of a matrix with the analysed pattern. Allocation-free. Returns false
-  // on a zero pivot (the factor is then unusable).
+  // on a zero pivot (the factor is then unusable), or when the number of entries is not the
+  // analysed one.
   bool Factorise(const Matrix& upper);
   // Smallest and largest pivot of D (their signs tell an indefinite matrix).
   double MinPivot() const { return pivot_.minCoeff(); }
