@@ -50,7 +50,7 @@
 
 #include "solver/contact/die_contact.hpp"
 #include "solver/explicit/tlsph.hpp"
-#include "solver/implicit/fixed_pattern_ldlt.hpp"
+#include "solver/implicit/supernodal_ldlt.hpp"
 
 namespace forgetwin::solver {
 
@@ -140,6 +140,9 @@ class QuasiStaticSolver {
 
   std::size_t unknowns() const { return static_cast<std::size_t>(dofs_); }
   std::size_t tangent_nonzeros() const { return static_cast<std::size_t>(matrix_.nonZeros()); }
+  // The last assembled tangent: upper triangle, column-major, in the factor's order (benchmarks
+  // of the factorisation).
+  const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& tangent() const { return matrix_; }
   // A clock for the timers (benchmarks only; seconds from any origin). nullptr: no timing. The
   // solver reads no clock of its own, and its results never depend on this one.
   void SetClock(double (*clock)()) { clock_ = clock; }
@@ -249,8 +252,8 @@ class QuasiStaticSolver {
   int dofs_ = 0;
   int plane_dof_ = 0;  // the top plane's permuted index
   std::vector<int> permuted_;
-  FixedPatternLdlt::Matrix matrix_;
-  FixedPatternLdlt ldlt_;
+  SupernodalLdlt::Matrix matrix_;
+  SupernodalLdlt ldlt_;  // (FixedPatternLdlt, Eigen's SimplicialLDLT, before: 3-5x slower)
   bool factor_valid_ = false;
   int tangent_age_ = 0;        // iterations since the tangent was built
   std::vector<int> diagonal_;  // value index of each (unpermuted) dof's diagonal
