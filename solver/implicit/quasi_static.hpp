@@ -163,7 +163,9 @@ class QuasiStaticSolver {
   bool EvaluateResidual(const State<S, Dim>& state, S dt, IncrementReport& report);
   void ComputeDeformationGradients();
   // The yield check's flow stress of every particle's committed point (yield0_): an increment
-  // returns the same points at the same temperatures many times.
+  // returns the same points at the same temperatures many times. Also forgets the last
+  // increment's roots (trial_linearisation_), so that an increment depends on its committed
+  // state only, not on how the one before it converged.
   void ComputeYieldStresses(const State<S, Dim>& state);
   bool StressAt(const State<S, Dim>& state, std::size_t p, const Mat3<S>& F, S dt, Mat3<S>& P,
                 PlasticPoint<S>& point, S& dissipation,

@@ -225,8 +225,9 @@ ReturnMappingResult<S> J2ReturnMapping(const LameConstants<S>& elastic, const Fl
 // error is second order in the distance between the two F (the forward differences of the
 // implicit solver's tangent move F by 1e-7, so the multiplier is exact to about 1e-14 relative),
 // and the step cannot cross the yield surface unnoticed: a trial state inside it is returned
-// elastically; one outside it after an elastic `near` (no root to start from) is returned by the
-// full iteration of J2ReturnMappingFromYield.
+// elastically; one outside it after an elastic `near` (no root to start from), or one whose step
+// leaves the multiplier's bracket (0, |s_trial| / 2 mu_bar), is returned by the full iteration of
+// J2ReturnMappingFromYield.
 template <typename S>
 ReturnMappingResult<S> J2ReturnMappingNear(const LameConstants<S>& elastic, const FlowLaw<S>& law,
                                            const Mat3<S>& F_old, const Mat3<S>& F, S temperature,
@@ -248,7 +249,10 @@ ReturnMappingResult<S> J2ReturnMappingNear(const LameConstants<S>& elastic, cons
   m.yield = near.yield + near.d_yield_d_dgamma * (m.dgamma - near.dgamma);
   m.d_yield_d_dgamma = near.d_yield_d_dgamma;
   m.iterations = 1;
-  m.converged = m.dgamma > S(0) && m.dgamma < t.s_norm / (S(2) * mu_bar);
+  m.converged = true;
+  if (!(m.dgamma > S(0) && m.dgamma < t.s_norm / (S(2) * mu_bar)))
+    return J2ReturnMappingFromYield(elastic, law, F_old, F, temperature, dt, near.yield0, point,
+                                    max_iterations, near.dgamma);
   return detail::FinishReturn(elastic, F, t, &m, near.yield0, dt, point);
 }
 

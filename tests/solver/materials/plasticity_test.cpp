@@ -219,6 +219,19 @@ TEST(J2ReturnMappingNear, ReturnsElasticallyInsideTheYieldSurfaceAndFullyAfterAn
                                         trial.linearisation, unloaded);
   EXPECT_EQ(back.iterations, 0);
   EXPECT_EQ(unloaded.plastic_strain, c.point.plastic_strain);
+  // A root far from this trial (a quarter of its multiplier, slope understated): the step would
+  // leave the bracket, so the full iteration answers, converged.
+  ReturnLinearisation<double> far = trial.linearisation;
+  far.dgamma *= 0.25;
+  far.d_yield_d_dgamma = -1.9 * kAluminium.mu;
+  PlasticPoint<double> far_point = c.point, exact_point = c.point;
+  const auto from_far =
+      J2ReturnMappingNear(kAluminium, c.law, c.F_old, c.F, c.temperature, c.dt, far, far_point);
+  const auto exact =
+      J2ReturnMapping(kAluminium, c.law, c.F_old, c.F, c.temperature, c.dt, exact_point);
+  EXPECT_TRUE(from_far.converged);
+  EXPECT_GT(from_far.iterations, 1);
+  EXPECT_LT((from_far.P - exact.P).norm(), 1e-11 * exact.P.norm());
 }
 
 TEST(J2ReturnMapping, SolverBlockMatchesTheMaterialPoint) {
