@@ -63,6 +63,10 @@ QuasiStaticSolver<S, Dim>::QuasiStaticSolver(const ReferenceModel<S, Dim>& model
         std::to_string(double(config.residual_tolerance)) + " and " +
         std::to_string(config.max_iterations));
   }
+  if (config.predictor_order != 1 && config.predictor_order != 2) {
+    throw std::invalid_argument("implicit: predictor_order must be 1 or 2, got " +
+                                std::to_string(config.predictor_order));
+  }
   const std::size_t n = model.size();
   min_jacobian_ = solver.min_jacobian;
   max_jacobian_ = solver.max_jacobian;
@@ -77,6 +81,7 @@ QuasiStaticSolver<S, Dim>::QuasiStaticSolver(const ReferenceModel<S, Dim>& model
   trial_x_.assign(n, Vec<S, Dim>::Zero());
   start_x_.assign(n, Vec<S, Dim>::Zero());
   last_dx_.assign(n, Vec<S, Dim>::Zero());
+  previous_dx_.assign(n, Vec<S, Dim>::Zero());
   trial_F_.assign(n, Mat3<S>::Identity());
   trial_P_.assign(n, Mat3<S>::Zero());
   trial_plastic_.assign(n, PlasticPoint<S>{});
@@ -350,6 +355,7 @@ void QuasiStaticSolver<S, Dim>::BuildPattern() {
 template <typename S, int Dim>
 void QuasiStaticSolver<S, Dim>::Reset() {
   has_last_ = false;
+  pushes_in_row_ = 0;
   factor_valid_ = false;
   plane_free_ = false;
   load_top_ = load_bottom_ = contact_radius_ = S(0);
@@ -1006,6 +1012,7 @@ IncrementStatus QuasiStaticSolver<S, Dim>::Equilibrate(const State<S, Dim>& stat
                                                        IncrementReport& report) {
   if (!EvaluateResidual(state, dt, report)) return report.status;
   S norm = ResidualNorm();
+  report.first_residual = norm;
   bool refresh = !factor_valid_;
   for (int it = 0; it < config_.max_iterations; ++it) {
     report.residual = norm;
@@ -1079,15 +1086,29 @@ IncrementStatus QuasiStaticSolver<S, Dim>::Equilibrate(const State<S, Dim>& stat
   return norm <= report.tolerance ? IncrementStatus::kConverged : IncrementStatus::kNotConverged;
 }
 
-// The first guess: the last increment's displacement scaled to this one's die travel, or, for
-// the first, homogeneous upsetting (u_z = eps z, u_r = -eps r / 2).
+// The first guess: the positions as a quadratic in the plane's travel through the last three
+// committed states, extrapolated to this increment's die travel s (Newton's divided differences:
+// x = x_n + f1 s + f2 s (s + a), f1 = dx_n / a, f2 = (dx_n / a - dx_n-1 / b) / (a + b), a and b
+// the last two increments' travel) while the die closes and has pushed in the last two
+// increments; otherwise the last increment's displacement scaled to s (on retraction the billet
+// unloads and lets go, a kink that a quadratic overshoots); for the first, homogeneous upsetting
+// (u_z = eps z, u_r = -eps r / 2). The second order starts Newton several times nearer
+// equilibrium and saves a fifth to a third of the iterations (issue 12).
 template <typename S, int Dim>
 void QuasiStaticSolver<S, Dim>::Predict(const State<S, Dim>& state, S die, S top_plane) {
   constexpr int z = Dim - 1;
   const S travel = (plane_free_ ? top_plane : die) - top_plane;
   const std::size_t n = model_.size();
-  if (has_last_ && last_dplane_ != S(0) && !plane_free_) {
-    const S ratio = travel / last_dplane_;
+  const S last = last_dplane_, previous = previous_dplane_;
+  if (config_.predictor_order >= 2 && has_last_ && last != S(0) && !plane_free_ &&
+      pushes_in_row_ >= 2 && travel < S(0) && last < S(0) && previous < S(0)) {
+    const S curvature = travel * (travel + last) / (last + previous);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec<S, Dim> f1 = last_dx_[i] / last;
+      trial_x_[i] = state.x[i] + travel * f1 + curvature * (f1 - previous_dx_[i] / previous);
+    }
+  } else if (has_last_ && last != S(0) && !plane_free_) {
+    const S ratio = travel / last;
     for (std::size_t i = 0; i < n; ++i)
       trial_x_[i] = state.x[i] + ratio * last_dx_[i];
   } else {
@@ -1143,6 +1164,7 @@ void QuasiStaticSolver<S, Dim>::Commit(State<S, Dim>& state, S dt, S& top_plane)
   const auto& m = model_;
   const std::size_t n = m.size();
   for (std::size_t i = 0; i < n; ++i) {
+    previous_dx_[i] = last_dx_[i];
     last_dx_[i] = trial_x_[i] - state.x[i];
     state.v[i] = last_dx_[i] / dt;
     state.x[i] = trial_x_[i];
@@ -1156,7 +1178,9 @@ void QuasiStaticSolver<S, Dim>::Commit(State<S, Dim>& state, S dt, S& top_plane)
     state.f[i] = residual_.template segment<Dim>(static_cast<Eigen::Index>(i) * Dim);
     friction_force_[i] = trial_friction_force_[i];
   }
+  previous_dplane_ = last_dplane_;
   last_dplane_ = trial_plane_ - top_plane;
+  pushes_in_row_ = plane_free_ || last_dplane_ == S(0) ? 0 : pushes_in_row_ + 1;
   has_last_ = true;
   top_plane = trial_plane_;
   state.time += dt;

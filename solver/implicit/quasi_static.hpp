@@ -72,6 +72,9 @@ struct QuasiStaticConfig {
   S friction_stiffness_factor = S(1);
   // Forward-difference step of the material tangent dP/dF [-].
   S tangent_perturbation = S(1e-7);
+  // The first guess of an increment: 2 extrapolates the last three committed states
+  // quadratically in the die travel, 1 the last increment's displacement linearly (Predict).
+  int predictor_order = 2;
 };
 
 // Why an increment failed.
@@ -92,6 +95,7 @@ struct IncrementReport {
   int iterations = 0;          // Newton iterations
   int tangents = 0;            // tangents built and factorised
   int residuals = 0;           // residual evaluations (line search included)
+  double first_residual = 0;   // largest residual force of the first guess [N]
   double residual = 0;         // final largest residual force [N]
   double tolerance = 0;        // the tolerance it was held to [N]
   std::int32_t particle = -1;  // first particle that failed, -1 if none
@@ -299,9 +303,11 @@ class QuasiStaticSolver {
   std::vector<std::uint8_t> point_slipping_;
   S load_top_trial_ = S(0), load_bottom_trial_ = S(0);
   Eigen::VectorXd residual_, direction_, solve_work_;
-  // The predictor: the last increment's displacement and plane travel.
-  std::vector<Vec<S, Dim>> last_dx_;
-  S last_dplane_ = S(0);
+  // The predictor: the last two increments' displacements and plane travels [m], and how many
+  // increments in a row the die pushed.
+  std::vector<Vec<S, Dim>> last_dx_, previous_dx_;
+  S last_dplane_ = S(0), previous_dplane_ = S(0);
+  int pushes_in_row_ = 0;
   bool has_last_ = false;
   // Friction: each particle's tangential spring stiffness [N/m], the committed and trial friction
   // force [N] (tangential components; the normal one is zero) and whether it slips.

@@ -142,6 +142,36 @@ TEST(QuasiStaticPress, LoadDoesNotDependOnTheIncrementSize) {
   EXPECT_NEAR(a / b, 1.0, 1e-3);
 }
 
+// The first guess of an increment (QuasiStaticConfig::predictor_order): the last three committed
+// states extrapolated quadratically in the die travel start Newton nearer equilibrium than the
+// last increment scaled, so it needs fewer iterations, and the converged loads are the same
+// (mu = 0.3, mirror dies, 8 across, an increment every 0.8 % of the height to 49.6 %).
+TEST(QuasiStaticPress, SecondOrderPredictorStartsNearerEquilibrium) {
+  double first[2] = {0, 0}, load[2] = {0, 0};
+  int iterations[2] = {0, 0};
+  for (int order = 1; order <= 2; ++order) {
+    PressConfig<double> c = MirrorDies(8, 0.3);
+    c.implicit.newton.predictor_order = order;
+    c.implicit.solve_travel_over_gap = 0;
+    PressModel<double, 2> press(c);
+    for (int k = 1; k <= 62; ++k) {
+      const double s = 0.008 * k * kHeight;
+      ASSERT_EQ(press.AdvanceTo(s / kRamSpeed, s).status, StepStatus::kOk);
+      if (k < 3) continue;  // from the third increment on both have their history
+      first[order - 1] += press.increment_report().first_residual;
+      iterations[order - 1] += press.increment_report().iterations;
+    }
+    load[order - 1] = press.Outputs().load_top;
+  }
+  std::printf(
+      "increments 3-62: first residual %.1f N (linear) against %.1f N (quadratic), Newton "
+      "iterations %d against %d; load at 49.6 %% %.4f kN against %.4f kN\n",
+      first[0], first[1], iterations[0], iterations[1], load[0] / 1e3, load[1] / 1e3);
+  EXPECT_LT(first[1], 0.5 * first[0]);
+  EXPECT_LT(iterations[1], iterations[0]);
+  EXPECT_NEAR(load[1] / load[0], 1.0, 1e-4);
+}
+
 TEST(QuasiStaticPress, ExtrapolatingBetweenIncrementsMovesTheLoadLittle) {
   // A twin fed every 0.1 % of the height solves every 0.5 % (extrapolate_below_percent) and
   // extrapolates the loads between: against solving every sample, mu = 0.3, within 0.2 % at
