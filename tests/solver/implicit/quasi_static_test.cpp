@@ -305,6 +305,19 @@ TEST(QuasiStaticPress, RejectsWhatItDoesNotSupportNamingTheKey) {
   }
 }
 
+TEST(QuasiStaticPress, RejectsAPredictorOrderItDoesNotHave) {
+  PressConfig<double> c = MirrorDies(4, 0.0);
+  c.implicit.newton.predictor_order = 3;
+  try {
+    PressModel<double, 2> press(c);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("predictor_order must be 1 or 2, got 3"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // Resolution with friction (mu = 0.3): the load at 50 % against particles across the radius.
 // The target is a change of at most 1 % from 16 to 32 across. On penalty die faces:
 // 64.29 / 60.98 / 56.01 / 56.61 kN at 4 / 8 / 16 / 32 across, +1.08 % from 16 to 32 (MISSED by
