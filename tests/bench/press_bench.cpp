@@ -66,9 +66,10 @@ void BM_AxialCaseFull3D(benchmark::State& bench) {
 // the friction coefficient in tenths (the target is measured at mu = 0.3; the log's
 // case has 0) and the dies (0: the case's mirror dies, 1: penalty die faces, the contact that
 // converges with friction). Counters: the real-time factor, increments per stroke, Newton
-// iterations per increment, tangents per stroke, and the share of the wall time in the residual,
-// the tangent's assembly, the factorisation and the solves (the rest: heat, outputs, set-up of
-// increments).
+// iterations per increment, tangents per stroke, residual evaluations per Newton iteration (each
+// increment's first and the line search's extra ones included), and the share of the wall time in
+// the residual, the tangent's assembly, the factorisation and the solves (the rest: heat, outputs,
+// set-up of increments).
 double Seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -104,6 +105,8 @@ void BM_ImplicitCase(benchmark::State& bench) {
   bench.counters["share_tangent"] = timers.tangent / wall;
   bench.counters["share_factorise"] = timers.factorise / wall;
   bench.counters["share_solve"] = timers.solve / wall;
+  bench.counters["residuals_per_iteration"] =
+      static_cast<double>(timers.residuals) / static_cast<double>(totals.iterations);
 }
 
 // The tangent of the implicit model assembled in the case's first ten samples (the mirror dies,
