@@ -66,10 +66,10 @@ void BM_AxialCaseFull3D(benchmark::State& bench) {
 // the friction coefficient in tenths (the target is measured at mu = 0.3; the log's
 // case has 0) and the dies (0: the case's mirror dies, 1: penalty die faces, the contact that
 // converges with friction). Counters: the real-time factor, increments per stroke, Newton
-// iterations per increment, tangents per stroke, residual evaluations per Newton iteration (each
-// increment's first and the line search's extra ones included), and the share of the wall time in
-// the residual, the tangent's assembly, the factorisation and the solves (the rest: heat, outputs,
-// set-up of increments).
+// iterations per increment, tangents and cut-backs (failed increments retried at half the travel)
+// per stroke, residual evaluations per Newton iteration (each increment's first and the line
+// search's extra ones included), and the share of the wall time in the residual, the tangent's
+// assembly, the factorisation and the solves (the rest: heat, outputs, set-up of increments).
 double Seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -100,6 +100,7 @@ void BM_ImplicitCase(benchmark::State& bench) {
   bench.counters["iterations_per_increment"] =
       static_cast<double>(totals.iterations) / static_cast<double>(totals.increments);
   bench.counters["tangents_per_stroke"] = static_cast<double>(totals.tangents) / n;
+  bench.counters["cutbacks_per_stroke"] = static_cast<double>(totals.cutbacks) / n;
   bench.counters["load_kN"] = press.Outputs().load_top / 1e3;
   bench.counters["share_residual"] = timers.residual / wall;
   bench.counters["share_tangent"] = timers.tangent / wall;
