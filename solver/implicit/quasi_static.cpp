@@ -1100,8 +1100,8 @@ void QuasiStaticSolver<S, Dim>::Predict(const State<S, Dim>& state, S die, S top
   const S travel = (plane_free_ ? top_plane : die) - top_plane;
   const std::size_t n = model_.size();
   const S last = last_dplane_, previous = previous_dplane_;
-  if (config_.predictor_order >= 2 && has_last_ && last != S(0) && !plane_free_ &&
-      pushes_in_row_ >= 2 && travel < S(0) && last < S(0) && previous < S(0)) {
+  if (config_.predictor_order == 2 && !plane_free_ && pushes_in_row_ >= 2 && travel < S(0) &&
+      last < S(0) && previous < S(0)) {
     const S curvature = travel * (travel + last) / (last + previous);
     for (std::size_t i = 0; i < n; ++i) {
       const Vec<S, Dim> f1 = last_dx_[i] / last;

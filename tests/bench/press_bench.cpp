@@ -107,7 +107,7 @@ void BM_ImplicitCase(benchmark::State& bench) {
   bench.counters["share_factorise"] = timers.factorise / wall;
   bench.counters["share_solve"] = timers.solve / wall;
   bench.counters["residuals_per_iteration"] =
-      static_cast<double>(timers.residuals) / static_cast<double>(totals.iterations);
+      static_cast<double>(totals.residuals) / static_cast<double>(totals.iterations);
 }
 
 // The tangent of the implicit model assembled in the case's first ten samples (the mirror dies,
