@@ -3,6 +3,7 @@
 # the program adds the command line and the wall clock.
 add_library(ft_replay STATIC
   replay_run.cpp
+  replay_lcm.cpp
   accuracy.cpp
   outputs.cpp
   report_svg.cpp

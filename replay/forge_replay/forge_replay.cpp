@@ -33,11 +33,8 @@ ReplayResult ReplayToDirectory(const std::filesystem::path& case_path,
   result.log_name = log_path.filename().string();
   TwinOutputLog log(out_dir / "predictions.lcmlog");
   try {
-    twin::TwinConfig config;
-    config.scalar = press_case.scalar;
-    config.estimator = twin::EstimatorConfigFor(options.estimator, press_case.run.end_stroke,
-                                                press_case.press.billet.DieGap());
-    result.run = RunReplay(press_case.press, measurements, &log, config);
+    result.run = RunReplay(press_case.press, measurements, &log,
+                           ReplayTwinConfig(press_case, options.estimator));
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(case_path.string() + ": " + e.what());
   }

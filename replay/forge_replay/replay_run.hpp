@@ -16,6 +16,7 @@
 #include "forgetwin/lcmt_press_measurement.hpp"
 #include "forgetwin/lcmt_twin_estimate.hpp"
 #include "solver/press/press_model.hpp"
+#include "solver/sim/case.hpp"
 #include "twin/input_validator.hpp"
 #include "twin/twin_core.hpp"
 
@@ -90,22 +91,37 @@ struct ReplayRun {
 std::vector<lcmt_press_measurement> ReadMeasurements(const std::filesystem::path& log,
                                                      std::size_t* empty_cells = nullptr);
 
+// The CSV half of ReadMeasurements(), whatever the extension (no LCM: the bit-identity probe's).
+std::vector<lcmt_press_measurement> ReadCsvMeasurements(const std::filesystem::path& log,
+                                                        std::size_t* empty_cells = nullptr);
+
+// Where RunReplay() sends the twin's messages as they become ready: TwinOutputLog writes them to
+// an LCM log; the bit-identity probe (tests/replay/replay_golden_main.cpp) needs none.
+class ReplayOutput {
+ public:
+  virtual ~ReplayOutput() = default;
+  // Called after every sample with whatever the core's last call made ready.
+  virtual void WriteReady(const twin::TwinCore& core, std::int64_t press_utime) = 0;
+  // Called once after the core's Stop() with its final status.
+  virtual void WriteStatus(const twin::TwinCore& core, std::int64_t press_utime) = 0;
+};
+
 // The twin's output messages as an LCM log (lcm::LogFile, lcm-logger's format), on the live
 // twin's channels (twin::ChannelsWithPrefix(kDefaultChannelPrefix)). Messages are encoded into
 // buffers sized once and written as raw bytes; each event is stamped with press time: the
 // latest measurement utime the twin has seen (us), so that the log replays in press time.
-class TwinOutputLog {
+class TwinOutputLog final : public ReplayOutput {
  public:
   // Throws std::runtime_error naming the path if it cannot be created.
   explicit TwinOutputLog(const std::filesystem::path& path);
-  ~TwinOutputLog();
+  ~TwinOutputLog() override;
   TwinOutputLog(const TwinOutputLog&) = delete;
   TwinOutputLog& operator=(const TwinOutputLog&) = delete;
 
   // Writes whatever the core's last call made ready. Throws std::runtime_error on a failed write.
-  void WriteReady(const twin::TwinCore& core, std::int64_t press_utime);
+  void WriteReady(const twin::TwinCore& core, std::int64_t press_utime) override;
   // Writes the core's status unconditionally (after Stop()).
-  void WriteStatus(const twin::TwinCore& core, std::int64_t press_utime);
+  void WriteStatus(const twin::TwinCore& core, std::int64_t press_utime) override;
   // Flushes and closes; throws std::runtime_error if that fails.
   void Close();
 
@@ -126,11 +142,16 @@ class TwinOutputLog {
 };
 
 // Replays `measurements` through a TwinCore built from `press` with `config` (by default the
-// twin's default configuration, as forge-twin runs it). When `log` is given, the twin's messages
-// go to it, and a final STOPPED status ("end of log"). Throws std::invalid_argument on a case or
-// configuration the twin refuses.
+// twin's default configuration, as forge-twin runs it). When `output` is given, the twin's
+// messages go to it, and a final STOPPED status ("end of log"). Throws std::invalid_argument on a
+// case or configuration the twin refuses.
 ReplayRun RunReplay(const solver::PressConfig<double>& press,
                     const std::vector<lcmt_press_measurement>& measurements,
-                    TwinOutputLog* log = nullptr, const twin::TwinConfig& config = {});
+                    ReplayOutput* output = nullptr, const twin::TwinConfig& config = {});
+
+// The twin's configuration for replaying `press_case` (forge-replay's): the case's scalar and
+// the estimator from `estimator`, its forecast at the case's end stroke.
+twin::TwinConfig ReplayTwinConfig(const sim::Case& press_case,
+                                  const twin::EstimatorOptions& estimator);
 
 }  // namespace forgetwin::replay
