@@ -1,9 +1,15 @@
 #include "solver/heat/thermal.hpp"
 
+// FORGETWIN_WITHOUT_SUNDIALS builds this file without CVODE, for the bit-identity probes that
+// are cross-compiled where no SUNDIALS is installed (tests/replay/CMakeLists.txt): only the
+// explicit path is there, and a configuration that may take the CVODE path is refused at
+// construction. The library (solver/CMakeLists.txt) always has CVODE.
+#ifndef FORGETWIN_WITHOUT_SUNDIALS
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_spgmr.h>
+#endif
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -30,12 +36,14 @@ void Require(bool ok, const char* what, double value, const char* expected) {
   }
 }
 
+#ifndef FORGETWIN_WITHOUT_SUNDIALS
 void RequireCvode(int flag, const char* call) {
   if (flag < 0) {
     throw std::runtime_error(std::string("thermal: CVODE set-up failed: ") + call + " returned " +
                              std::to_string(flag));
   }
 }
+#endif
 
 // Fourth moments of the ideal lattice neighbourhood, per unit volume of particle i:
 //   m4 = sum_j m_j |W'(r)| r e_x^4,  m22 = sum_j m_j |W'(r)| r e_x^2 e_y^2  [-],
@@ -119,6 +127,12 @@ const char* ToString(ThermalStatus status) {
 
 // ---- SUNDIALS objects and callbacks ----
 
+#ifdef FORGETWIN_WITHOUT_SUNDIALS
+template <typename S, int Dim>
+struct HeatConduction<S, Dim>::Cvode {
+  std::vector<double> state;  // never read: the constructor refuses every path to CVODE
+};
+#else
 template <typename S, int Dim>
 struct HeatConduction<S, Dim>::Cvode {
   SUNContext context = nullptr;
@@ -172,6 +186,7 @@ struct HeatConduction<S, Dim>::Cvode {
     return 0;
   }
 };
+#endif
 
 template <typename S, int Dim>
 template <typename R>
@@ -282,6 +297,11 @@ HeatConduction<S, Dim>::HeatConduction(const ReferenceModel<S, Dim>& model,
   cvode_ = std::make_unique<Cvode>();
   auto& cv = *cvode_;
   cv.state.assign(n, double(material.reference_temperature));
+#ifdef FORGETWIN_WITHOUT_SUNDIALS
+  Require(c.path == PathChoice::kExplicit, "config path (0 auto, 1 explicit, 2 cvode)",
+          double(c.path),
+          "1 (explicit): this build has no SUNDIALS (FORGETWIN_WITHOUT_SUNDIALS), so no CVODE");
+#else
   RequireCvode(SUNContext_Create(nullptr, &cv.context), "SUNContext_Create");
   cv.y = N_VMake_Serial(static_cast<sunindextype>(n), cv.state.data(), cv.context);
   if (cv.y == nullptr) RequireCvode(-1, "N_VMake_Serial");
@@ -301,6 +321,7 @@ HeatConduction<S, Dim>::HeatConduction(const ReferenceModel<S, Dim>& model,
   RequireCvode(CVodeSetEpsLin(cv.memory, double(c.linear_tolerance)), "CVodeSetEpsLin");
   RequireCvode(CVodeSetMaxNumSteps(cv.memory, c.max_cvode_steps), "CVodeSetMaxNumSteps");
   WarmUpCvode();
+#endif
 }
 
 template <typename S, int Dim>
@@ -397,6 +418,10 @@ S HeatConduction<S, Dim>::GhostWeight(std::size_t i, std::size_t j, const Vec<S,
 // CVODE allocates in its first CVode() call (BUILD-NOTES); one short integration of a
 // non-uniform field here (Newton, SPGMR and the preconditioner all run) makes those allocations
 // at set-up, so that every Advance() is allocation-free, the first one included.
+#ifdef FORGETWIN_WITHOUT_SUNDIALS
+template <typename S, int Dim>
+void HeatConduction<S, Dim>::WarmUpCvode() {}  // no CVODE, nothing to warm up
+#else
 template <typename S, int Dim>
 void HeatConduction<S, Dim>::WarmUpCvode() {
   const std::size_t n = size();
@@ -421,6 +446,7 @@ void HeatConduction<S, Dim>::WarmUpCvode() {
   cvode_current_ = false;
   time_ = 0;
 }
+#endif
 
 // ---- per-F coefficients ----
 
@@ -805,6 +831,17 @@ bool HeatConduction<S, Dim>::NeedsReinit(const std::vector<S>& temperature) cons
   return false;
 }
 
+#ifdef FORGETWIN_WITHOUT_SUNDIALS
+// Unreachable: the constructor accepts only the explicit path in this build.
+template <typename S, int Dim>
+ThermalReport HeatConduction<S, Dim>::AdvanceCvode(S, std::vector<S>&) {
+  ThermalReport report;
+  report.path = ThermalPath::kCvode;
+  report.status = ThermalStatus::kCvodeFailure;
+  report.cvode_flag = -1;
+  return report;
+}
+#else
 template <typename S, int Dim>
 ThermalReport HeatConduction<S, Dim>::AdvanceCvode(S dt, std::vector<S>& temperature) {
   ThermalReport report;
@@ -836,6 +873,7 @@ ThermalReport HeatConduction<S, Dim>::AdvanceCvode(S dt, std::vector<S>& tempera
   cvode_current_ = true;
   return report;
 }
+#endif
 
 template <typename S, int Dim>
 S HeatConduction<S, Dim>::TotalHeat(const std::vector<S>& temperature) const {
