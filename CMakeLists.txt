@@ -29,6 +29,7 @@ include(FindLCM)
 
 enable_testing()
 include(GoogleTest)
+include(BitIdentityProbes)
 
 add_subdirectory(solver)
 add_subdirectory(msgs)

@@ -1,8 +1,8 @@
 // The fixed-point replay's golden (issue 13): the 673 K log's first 2 s through the twin in
 // fixed point (cases/axial-673K-2.54mm_s-tabulated-fixed.toml) gives predictions.csv byte for
 // byte as committed. Label unit, so that both the release build (GCC -O3) and the sanitizer
-// build (GCC -O1, ASan + UBSan) must produce the same file; the fixed-point solver's own
-// cross-compiler and aarch64 runs are fixed_golden_* (tests/solver/CMakeLists.txt).
+// build (GCC -O1, ASan + UBSan) must produce the same file; forge-replay-golden prints it built
+// by GCC -O0 and -O2, Clang and aarch64 GCC (replay_golden_*, tests/replay/CMakeLists.txt).
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>

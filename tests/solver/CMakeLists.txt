@@ -66,9 +66,9 @@ forgetwin_add_test(NAME test_calculix_comparison SOURCES implicit/calculix_compa
   LIBS ft_solver ft_calculix_reference LABELS verification)
 
 # --- the fixed-point solver's bit identity across compilers and CPUs (issue 13) ---
-# forge-fixed-golden needs only the solver's core and explicit sources and Eigen's headers, so it
-# builds four ways: this build (GCC -O2 or the sanitizer build), GCC -O0, Clang -O2 and aarch64
-# (run under qemu-user); each must print tests/golden/fixed-point-table1.csv byte for byte.
+# forge-fixed-golden needs only the solver's core and explicit sources and Eigen's headers; this
+# build's and every variant of cmake/BitIdentityProbes.cmake must print
+# tests/golden/fixed-point-table1.csv byte for byte.
 set(FIXED_GOLDEN_SOURCES
   ${PROJECT_SOURCE_DIR}/tests/solver/scalar/fixed_golden_main.cpp
   ${PROJECT_SOURCE_DIR}/solver/core/reference_model.cpp
@@ -85,42 +85,9 @@ set_tests_properties(fixed_golden_this_build PROPERTIES LABELS verification TIME
 if(NOT FORGETWIN_SANITIZE)
   get_target_property(FIXED_GOLDEN_EIGEN Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   file(GLOB_RECURSE FIXED_GOLDEN_HEADERS ${PROJECT_SOURCE_DIR}/solver/*.hpp)
-  # The project's determinism flags (no contraction, no fast math); warnings are the main
-  # build's business (Clang 14 is stricter about sign conversions than the code is written for).
-  set(FIXED_GOLDEN_FLAGS -std=c++20 -I${PROJECT_SOURCE_DIR} -isystem ${FIXED_GOLDEN_EIGEN}
-    -ffp-contract=off -fno-fast-math -pthread)
-  # forgetwin_fixed_golden_variant(NAME COMPILER "FLAGS" [RUNNER...]): builds the probe with
-  # COMPILER and FLAGS and adds the test fixed_golden_NAME comparing its output with the golden.
-  function(forgetwin_fixed_golden_variant name compiler flags)
-    set(exe ${CMAKE_CURRENT_BINARY_DIR}/fixed-golden-${name}/forge-fixed-golden)
-    separate_arguments(variant_flags UNIX_COMMAND "${flags}")
-    add_custom_command(OUTPUT ${exe}
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/fixed-golden-${name}
-      COMMAND ${compiler} ${FIXED_GOLDEN_FLAGS} ${variant_flags} ${FIXED_GOLDEN_SOURCES} -o ${exe}
-      DEPENDS ${FIXED_GOLDEN_SOURCES} ${FIXED_GOLDEN_HEADERS}
-      COMMENT "forge-fixed-golden with ${compiler} ${flags}" VERBATIM)
-    add_custom_target(forge-fixed-golden-${name} ALL DEPENDS ${exe})
-    add_test(NAME fixed_golden_${name} COMMAND ${ARGN} ${exe} --compare ${FIXED_GOLDEN_FILE})
-    set_tests_properties(fixed_golden_${name} PROPERTIES LABELS "verification;bit-identity"
-      TIMEOUT 600)
-  endfunction()
-  forgetwin_fixed_golden_variant(gcc-O0 ${CMAKE_CXX_COMPILER} "-O0 -march=x86-64-v2 -Wno-psabi")
-  find_program(FORGETWIN_CLANGXX NAMES clang++ clang++-14)
-  find_program(FORGETWIN_AARCH64_GXX aarch64-linux-gnu-g++)
-  find_program(FORGETWIN_QEMU_AARCH64 qemu-aarch64)
-  if(FORGETWIN_CLANGXX)
-    forgetwin_fixed_golden_variant(clang-O2 ${FORGETWIN_CLANGXX} "-O2 -march=x86-64-v2 -Wno-psabi")
-  else()
-    message(WARNING "clang++ not found: fixed_golden_clang-O2 is not built (scripts/setup.sh)")
-  endif()
-  if(FORGETWIN_AARCH64_GXX AND FORGETWIN_QEMU_AARCH64)
-    # Static, so that qemu needs no aarch64 sysroot at run time.
-    forgetwin_fixed_golden_variant(aarch64-O2 ${FORGETWIN_AARCH64_GXX} "-O2 -static -Wno-psabi"
-      ${FORGETWIN_QEMU_AARCH64})
-    set_tests_properties(fixed_golden_aarch64-O2 PROPERTIES LABELS "verification;bit-identity;aarch64")
-  else()
-    message(WARNING "aarch64-linux-gnu-g++ or qemu-aarch64 not found: fixed_golden_aarch64-O2 is "
-      "not built (scripts/setup.sh installs g++-aarch64-linux-gnu and qemu-user)")
-  endif()
+  forgetwin_probe_variants(PROBE forge-fixed-golden SOURCES ${FIXED_GOLDEN_SOURCES}
+    FLAGS -I${PROJECT_SOURCE_DIR} -isystem ${FIXED_GOLDEN_EIGEN}
+    DEPENDS ${FIXED_GOLDEN_HEADERS} ${PROJECT_SOURCE_DIR}/tests/support/golden_text.hpp
+    ARGS --compare ${FIXED_GOLDEN_FILE})
 endif()
 # --- end bit identity ---

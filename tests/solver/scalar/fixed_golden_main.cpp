@@ -18,11 +18,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <string>
 
 #include "solver/explicit/tlsph.hpp"
+#include "tests/support/golden_text.hpp"
 
 namespace forgetwin::solver {
 namespace {
@@ -165,30 +165,5 @@ int main(int argc, char** argv) {
     std::fputs(text.c_str(), stdout);
     return 0;
   }
-  std::ifstream file(compare, std::ios::binary);
-  if (!file) {
-    std::fprintf(stderr, "forge-fixed-golden: --compare '%s': cannot read the file\n",
-                 compare.c_str());
-    return 2;
-  }
-  std::stringstream golden_stream;
-  golden_stream << file.rdbuf();
-  const std::string golden = golden_stream.str();
-  if (golden == text) {
-    std::printf("identical to %s (%zu bytes)\n", compare.c_str(), text.size());
-    return 0;
-  }
-  std::istringstream got(text), want(golden);
-  std::string g, w;
-  for (int n = 1;; ++n) {
-    const bool more_g = static_cast<bool>(std::getline(got, g));
-    const bool more_w = static_cast<bool>(std::getline(want, w));
-    if (!more_g && !more_w) break;
-    if (g != w || more_g != more_w) {
-      std::printf("differs from %s first at line %d:\n  golden: %s\n  this:   %s\n",
-                  compare.c_str(), n, more_w ? w.c_str() : "(end)", more_g ? g.c_str() : "(end)");
-      break;
-    }
-  }
-  return 1;
+  return forgetwin::test::CompareWithGolden(text, compare, "forge-fixed-golden");
 }
