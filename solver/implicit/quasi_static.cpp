@@ -577,15 +577,35 @@ Vec<S, Dim> QuasiStaticSolver<S, Dim>::PointAt(std::size_t c,
 // (z = 0) feels N = k g against its penetration g, spread over its particle's stencil by
 // dphi_z/dx_s(z); the die loads are the sums of N, normal_top_ and normal_bottom_ each
 // particle's share.
+//
+// Most points belong to particles inside the billet and cannot touch a die: a point lies within
+// |(F o)_z| <= sum_b |F(z, b)| |o_b| of its particle (phi = x_p + F_p o, F_p the particle's
+// trial deformation gradient, the same sum over its stencil as phi's), so a point whose particle
+// is farther than that from its die, plus one spacing for rounding, has no gap to compute: its
+// normal force is 0, as its gap would give. The same forces bit for bit, at a fraction of the
+// stencil sums.
 template <typename S, int Dim>
 void QuasiStaticSolver<S, Dim>::AddPenaltyContact() {
   constexpr int z = Dim - 1;
+  using std::abs;
   load_top_trial_ = S(0);
   load_bottom_trial_ = S(0);
   std::fill(normal_top_.begin(), normal_top_.end(), S(0));
   std::fill(normal_bottom_.begin(), normal_bottom_.end(), S(0));
+  const auto out_of_reach = [&](const ContactPoint& cp) {
+    const Mat3<S>& F = trial_F_[cp.particle];
+    S reach = model_.spacing;  // m, the rounding margin
+    for (int b = 0; b < Dim; ++b)
+      reach += abs(F(z, b)) * abs(cp.offset[b]);
+    const S centre = trial_x_[cp.particle][z];
+    return cp.sign > S(0) ? centre + reach < trial_plane_ : centre - reach > S(0);
+  };
   for (std::size_t c = 0; c < points_.size(); ++c) {
     const ContactPoint& cp = points_[c];
+    if (out_of_reach(cp)) {
+      point_normal_[c] = S(0);
+      continue;
+    }
     const S phi = PointAt(c, trial_x_)[z];
     const S gap = cp.sign > S(0) ? phi - trial_plane_ : -phi;
     point_normal_[c] = gap > S(0) ? cp.stiffness * gap : S(0);
